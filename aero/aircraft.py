@@ -1,13 +1,16 @@
 """The shipped aircraft: the paper's conventional twin-jet, as AVL files in ``aero/data``.
 
-===================  ==========================================================
-name                 configuration
-===================  ==========================================================
-``twin-jet``         wing + horizontal stabilizer (the paper's; the default),
-                     moment reference at the wing MAC quarter chord
-``twin-jet-wing``    wing alone, moment reference at the wing's aerodynamic centre
-``twin-jet-fin``     wing + stabilizer + vertical fin (beyond the paper)
-===================  ==========================================================
+====================  =========================================================
+name                  configuration
+====================  =========================================================
+``twin-jet``          wing + horizontal stabilizer (the paper's; the default),
+                      moment reference at the wing MAC quarter chord
+``twin-jet-wing``     wing alone, moment reference at the wing's aerodynamic centre
+``twin-jet-fin``      wing + stabilizer + vertical fin (beyond the paper)
+``twin-jet-landing``  twin-jet-fin with trailing-edge flaps (``flap_inboard``,
+                      ``flap_outboard``): the landing configuration, trimmed by
+                      :func:`aero.trim.trim_lattice` (beyond the paper)
+====================  =========================================================
 
 The files are in feet (their header says so); every number carries its data status
 ([C] confirmed, [R] recalled, [A] assumed, [D] derived) in a comment, and the ``#!`` lines
@@ -30,7 +33,7 @@ from aero.geometry import Aircraft
 from aero.units import FT
 
 #: Names accepted by :func:`load_aircraft`; the first is the default.
-AIRCRAFT_NAMES: tuple[str, ...] = ("twin-jet", "twin-jet-wing", "twin-jet-fin")
+AIRCRAFT_NAMES: tuple[str, ...] = ("twin-jet", "twin-jet-wing", "twin-jet-fin", "twin-jet-landing")
 
 #: Metres per length unit of each shipped file (all are in feet).
 LENGTH_UNITS: dict[str, float] = dict.fromkeys(AIRCRAFT_NAMES, FT)

@@ -85,7 +85,7 @@ ROOT_TIP = [0, -1]
 
 
 def test_names_and_default():
-    assert AIRCRAFT_NAMES == ("twin-jet", "twin-jet-wing", "twin-jet-fin")
+    assert AIRCRAFT_NAMES == ("twin-jet", "twin-jet-wing", "twin-jet-fin", "twin-jet-landing")
     assert load_aircraft().name == "twin-jet"
     for name in AIRCRAFT_NAMES:
         ac = load_aircraft(name)
@@ -160,13 +160,13 @@ def test_aileron_spans_73_to_95_percent_semispan_at_22_percent_chord(name):
     fractions = [s.leading_edge[1] / semispan for s in with_aileron]
     np.testing.assert_allclose(fractions, [0.73, 0.95], atol=1e-5)  # 1e-4 ft over 46.5 ft
     for s in with_aileron:
-        (c,) = s.controls
+        (c,) = [c for c in s.controls if c.name == "aileron"]  # 73 %: also a flap end
         assert (c.x_hinge, c.sign_duplicate, c.gain) == (0.78, -1.0, 1.0)
         np.testing.assert_array_equal(c.hinge_vector, 0.0)
 
 
 def test_moment_reference_is_the_wing_mac_quarter_chord():
-    for name in ("twin-jet", "twin-jet-fin"):
+    for name in ("twin-jet", "twin-jet-fin", "twin-jet-landing"):
         ac = load_aircraft(name)
         p = planform(surface(ac, "wing"))
         np.testing.assert_allclose(
@@ -186,7 +186,7 @@ def test_mach_is_125_kt_at_1500_ft_isa():
 # --- stabilizer and fin ---------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", ["twin-jet", "twin-jet-fin"])
+@pytest.mark.parametrize("name", ["twin-jet", "twin-jet-fin", "twin-jet-landing"])
 def test_stabilizer_reproduces_the_reference(name):
     ac = load_aircraft(name)
     stab = surface(ac, "stabilizer")
@@ -222,7 +222,7 @@ def test_fin_reproduces_the_assumed_numbers():
 
 
 def test_configurations_differ_only_by_their_surfaces():
-    tj, wing, fin = (load_aircraft(n) for n in AIRCRAFT_NAMES)
+    tj, wing, fin = (load_aircraft(n) for n in AIRCRAFT_NAMES[:3])
     assert [s.name for s in tj.surfaces] == ["wing", "stabilizer"]
     assert [s.name for s in wing.surfaces] == ["wing"]
     assert [s.name for s in fin.surfaces] == ["wing", "stabilizer", "fin"]
@@ -235,6 +235,61 @@ def test_configurations_differ_only_by_their_surfaces():
                 c.name for c in b.controls
             ]
         assert (other.S_ref, other.c_ref, other.b_ref) == (tj.S_ref, tj.c_ref, tj.b_ref)
+
+
+def test_landing_planform_is_that_of_twin_jet_fin():
+    """twin-jet-landing only adds wing sections (at the flap ends) on the straight trapezoid
+    edges: span, area, MAC and its position are twin-jet-fin's, integrated independently
+    from each file's sections; the stabilizer, fin, references and moment reference are
+    identical."""
+    fin, landing = load_aircraft("twin-jet-fin"), load_aircraft("twin-jet-landing")
+    p_fin, p_land = planform(surface(fin, "wing")), planform(surface(landing, "wing"))
+    for key in ("span", "area", "mac", "eta_mac", "x_c4_mac", "other_mac"):
+        # the added sections are written to 1e-4 ft on the same straight lines
+        assert p_land[key] == pytest.approx(p_fin[key], rel=REL), key
+    # the added sections lie on the root-tip straight lines (no kink in chord, LE, dihedral)
+    eta = p_land["eta"]
+    for column in (p_land["c"], p_land["le"][:, 0], p_land["le"][:, 2]):
+        np.testing.assert_allclose(
+            column, np.interp(eta, eta[[0, -1]], column[[0, -1]]), rtol=REL, atol=1e-4
+        )  # 1e-4 ft rounding of the file
+    for name in ("stabilizer", "fin"):
+        a, b = surface(fin, name), surface(landing, name)
+        for sa, sb in zip(a.sections, b.sections, strict=True):
+            np.testing.assert_array_equal(sa.leading_edge, sb.leading_edge)
+            assert sa.chord == sb.chord
+            assert [(c.name, c.x_hinge, c.sign_duplicate) for c in sa.controls] == [
+                (c.name, c.x_hinge, c.sign_duplicate) for c in sb.controls
+            ]
+    np.testing.assert_array_equal(landing.r_ref, fin.r_ref)
+    assert (landing.S_ref, landing.c_ref, landing.b_ref) == (fin.S_ref, fin.c_ref, fin.b_ref)
+    assert landing.control_names == (
+        "flap_inboard",
+        "flap_outboard",
+        "aileron",
+        "elevator",
+        "rudder",
+    )
+
+
+def test_landing_flaps_span_fuselage_side_to_aileron_at_a_third_of_the_chord():
+    """Flap ends [A]: fuselage side y = 6.2 ft, break 15.5 ft (a third of the semispan),
+    the aileron's inboard end at 73 % semispan; hinge 0.667 (33.3 % chord), symmetric."""
+    wing = surface(load_aircraft("twin-jet-landing"), "wing")
+    semispan = wing.sections[-1].leading_edge[1] / FT
+    for flap, ends in (("flap_inboard", [6.2, 15.5]), ("flap_outboard", [15.5, 0.73 * semispan])):
+        secs = [s for s in wing.sections if any(c.name == flap for c in s.controls)]
+        np.testing.assert_allclose([s.leading_edge[1] / FT for s in secs], ends, atol=1e-4)
+        for s in secs:
+            (c,) = [c for c in s.controls if c.name == flap]
+            assert (c.x_hinge, c.sign_duplicate, c.gain) == (0.667, 1.0, 1.0)
+    # the flap hinge sits on a panel edge of the wing's equal chordwise spacing (8/12):
+    # a panel is on the flap when its 3/4-chord control point is aft of the hinge
+    assert (wing.n_chord, wing.c_space) == (12, 0.0)
+    edges = np.linspace(0.0, 1.0, 13)
+    cp = edges[:-1] + 0.75 * np.diff(edges)
+    on = cp > 0.667
+    assert edges[np.argmax(on)] == pytest.approx(2.0 / 3.0, abs=1e-12)
 
 
 def test_default_panel_count_is_about_a_thousand():
@@ -339,7 +394,8 @@ def test_control_derivative_signs_stated_in_the_notes(name):
     solver = pytest.importorskip("aero.solver")
     ac = load_aircraft(name)
     claims = re.findall(r"(C_\w+_delta_\w+) ([<>]) 0", " ".join(ac.notes))
-    assert len(claims) == {"twin-jet": 3, "twin-jet-wing": 1, "twin-jet-fin": 6}[name]
+    counts = {"twin-jet": 3, "twin-jet-wing": 1, "twin-jet-fin": 6, "twin-jet-landing": 8}
+    assert len(claims) == counts[name]
     c = solver.compute_coefficients(ac, alpha=math.radians(3.0), n_chord=4, n_span=12)
     for derivative, sign in claims:
         value = c.derivative(derivative)
