@@ -24,8 +24,12 @@ with ``Y_v = q S C_Y_beta / (m V)``, ``Y_p = q S b C_Y_p / (2 m V)``, ``L_v = q 
 components in the frame), solved for ``p_dot, r_dot`` with ``Delta = I_xx I_zz - I_xz^2``.
 
 Wind-shear terms (Vicroy 1989, Eqs. 18-22) add ``q S b (C_l_phi phi + C_l_psi psi)`` to L
-(``terms="paper"``) and, for ``terms="full"``, ``q S b (C_n_phi phi + C_n_psi psi)`` to N and
-``q S (C_Y_phi phi + C_Y_psi psi) / m`` to ``v_dot``. Their reference attitude (the
+(``terms="paper"``); ``terms="aero"`` adds ``q S b (C_n_phi phi + C_n_psi psi)`` to N and
+``q S (C_Y_phi phi + C_Y_psi psi) / m`` to ``v_dot``; ``terms="full"`` adds to these the
+inertial wind-rate terms of the side-force equation, ``v_dot += Y_v_w v + Y_phi_w phi +
+Y_psi_w psi`` (from ``-T dW/dt`` in the air-relative equations; see
+:func:`lateral.shear.inertial_terms` and :mod:`lateral.rigid_body`). Their reference
+attitude (the
 attitude at which earth-axis gradients are resolved into body axes) is a separate,
 explicit option of :func:`lateral.shear.shear_stiffness`.
 """
@@ -51,7 +55,7 @@ INPUT_UNITS: tuple[str, ...] = ("rad", "rad")
 OUTPUTS: tuple[str, ...] = ("beta", "p", "r", "phi", "psi")
 OUTPUT_UNITS: tuple[str, ...] = ("rad", "rad/s", "rad/s", "rad", "rad")
 FRAMES: tuple[str, ...] = ("stability", "body")
-TERMS: tuple[str, ...] = ("paper", "full")
+TERMS: tuple[str, ...] = ("paper", "aero", "full")
 #: Names of the stability-axis derivatives a :class:`DerivativeSet` carries.
 DERIVATIVE_NAMES: tuple[str, ...] = (
     "C_Y_beta",
@@ -104,8 +108,11 @@ class MassData:
     I_zz: float
     I_xz: float
     status: str = ""
+    I_yy: float | None = None
 
     def __post_init__(self):
+        if self.I_yy is not None:
+            object.__setattr__(self, "I_yy", _positive("I_yy", self.I_yy, "kg m^2"))
         object.__setattr__(self, "mass", _positive("mass", self.mass, "kg"))
         object.__setattr__(self, "I_xx", _positive("I_xx", self.I_xx, "kg m^2"))
         object.__setattr__(self, "I_zz", _positive("I_zz", self.I_zz, "kg m^2"))
@@ -240,8 +247,10 @@ class DerivativeSet:
 
 @dataclass(frozen=True)
 class ShearTerms:
-    """Wind-shear stiffness derivatives in the model frame, per rad of the frame's Euler
-    perturbations phi, psi (nondimensional: moments / (q S b), side force / (q S))."""
+    """Wind-shear terms in the model frame: the aerodynamic stiffness derivatives per rad of
+    the frame's Euler perturbations phi, psi (nondimensional: moments / (q S b), side force /
+    (q S)) and the inertial wind-rate terms of the side-force equation, dimensional:
+    ``Y_v_w`` [1/s], ``Y_phi_w``, ``Y_psi_w`` [m/s^2 per rad] (used by ``terms="full"``)."""
 
     C_Y_phi: float = 0.0
     C_Y_psi: float = 0.0
@@ -250,9 +259,12 @@ class ShearTerms:
     C_n_phi: float = 0.0
     C_n_psi: float = 0.0
     terms: str = "paper"
+    Y_v_w: float = 0.0
+    Y_phi_w: float = 0.0
+    Y_psi_w: float = 0.0
 
     def __post_init__(self):
-        for f in fields(self)[:6]:
+        for f in fields(self)[:6] + fields(self)[7:]:
             object.__setattr__(self, f.name, _finite(f.name, getattr(self, f.name), "per rad"))
         if self.terms not in TERMS:
             raise LateralModelError(f"terms must be one of {TERMS}, got {self.terms!r}")
@@ -364,9 +376,12 @@ def _matrices(
     B[1:3, :] = m_inv @ ctl * qsb
     if shear is not None:
         A[1:3, 3:5] += m_inv @ np.array([[shear.C_l_phi, shear.C_l_psi], [0.0, 0.0]]) * qsb
-        if shear.terms == "full":
+        if shear.terms in ("aero", "full"):
             A[1:3, 3:5] += m_inv @ np.array([[0.0, 0.0], [shear.C_n_phi, shear.C_n_psi]]) * qsb
             A[0, 3:5] += np.array([shear.C_Y_phi, shear.C_Y_psi]) * qs / m
+        if shear.terms == "full":
+            A[0, 0] += shear.Y_v_w
+            A[0, 3:5] += np.array([shear.Y_phi_w, shear.Y_psi_w])
     C = np.diag([1.0 / V, 1.0, 1.0, 1.0, 1.0])
     D = np.zeros((5, 2))
     return A, B, C, D, (I_xx, I_zz, I_xz)
@@ -502,7 +517,8 @@ def load_airplane(name: str = "twin-jet") -> AirplaneData:
         I_xx=ms["I_xx_slug_ft2"] * SLUG_FT2,
         I_zz=ms["I_zz_slug_ft2"] * SLUG_FT2,
         I_xz=ms["I_xz_slug_ft2"] * SLUG_FT2,
-        status="weight [A]; I_xx, I_zz [D]; I_xz [J]",
+        I_yy=ms["I_yy_slug_ft2"] * SLUG_FT2 if "I_yy_slug_ft2" in ms else None,
+        status="weight [A]; I_xx, I_yy, I_zz [D]; I_xz [J]",
     )
     condition = FlightCondition(
         V=cond["airspeed_kt"] * KT,

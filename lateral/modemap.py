@@ -28,7 +28,7 @@ Region boundaries are therefore exact curves, computed, not read off the grid:
   ``p(s) = 0`` and ``dp/ds = 0`` for real s, two linear equations for every s: a curve
   parametrised by s.
 
-For the "full" terms the polynomial is not linear in (kx, ky); the boundaries are not
+For the "aero" and "full" terms the polynomial is not linear in (kx, ky); the boundaries are not
 computed (None) and only the grid classification is given.
 """
 
@@ -72,7 +72,7 @@ class ModeMap:
         0 = n/a, 4 = worse than Level 3)
     zero_line, jw_curve, double_root_curve : (m, 2) arrays of (kx, ky) points [1/s] of the
         exact boundaries inside the grid box (NaN rows separate branches), or None for
-        the "full" terms
+        the "aero" and "full" terms
     """
 
     x_name: str

@@ -133,6 +133,7 @@ class ShearStiffness:
     theta_ref: float
     alpha: float
     V: float
+    G_e: np.ndarray | None = None
 
     def _euler(self, row: int, col: int) -> np.ndarray:
         return (self.K @ euler_rotation_vectors(self.theta_ref))[..., row, col]
@@ -194,7 +195,15 @@ class ShearStiffness:
         if self.K.shape != (3, 3):
             raise LateralModelError("terms() needs a single gradient tensor, not a batch")
         k = self.in_frame(frame, alpha0)
+        inertial = (0.0, 0.0, 0.0)
+        if terms == "full":
+            if self.G_e is None:
+                raise LateralModelError("terms='full' needs the gradient tensor G_e")
+            inertial = inertial_terms(self.G_e, V=self.V, alpha0=alpha0, frame=frame)
         return ShearTerms(
+            Y_v_w=inertial[0],
+            Y_phi_w=inertial[1],
+            Y_psi_w=inertial[2],
             C_Y_phi=k[0, 0],
             C_Y_psi=k[0, 1],
             C_l_phi=k[1, 0],
@@ -262,7 +271,43 @@ def shear_stiffness(
     d_g = np.stack([rotation_derivative(G_b0, e) for e in np.eye(3)], axis=-1)  # (...,3,3,3)
     d_g = d_g.reshape(d_g.shape[:-3] + (9, 3))
     K = np.einsum("xk,...km->...xm", shear, d_g) * coefficients.reference.b / (2.0 * V)
-    return ShearStiffness(K=K, theta_ref=theta, alpha=alpha, V=V)
+    return ShearStiffness(K=K, theta_ref=theta, alpha=alpha, V=V, G_e=G)
+
+
+def inertial_terms(G_e, *, V: float, alpha0: float, frame: str) -> np.ndarray:
+    """Inertial wind-rate terms of the side-force equation, ``(..., 3)``:
+    ``(Y_v_w [1/s], Y_phi_w, Y_psi_w [m/s^2 per rad])``, level flight, frozen point.
+
+    Parameters
+    ----------
+    G_e : (..., 3, 3) [1/s], earth-axis gradient at the c.g., where the wind is taken as 0
+    V : float [m/s], airspeed; alpha0 : float [rad], trim angle of attack
+    frame : "stability" (x along the velocity, pitch 0) or "body" (pitch alpha0)
+
+    Notes
+    -----
+    The air-relative equations contain ``-T dW_e/dt`` with ``dW_e/dt = G_e V_i``. With
+    ``V_i = T^T v_a`` (no wind at the c.g.) this is ``-G_F v_a``, ``G_F = T G_e T^T``, and
+    a small rotation ``d = E (dphi, dpsi)`` of the frame changes it by
+    ``(-[a x] + G_F [v_a x]) d`` with ``a = G_F v_a`` (``docs/theory.md``). The side-force
+    row: ``Y_v_w = -G_F[1, 1]``, ``(Y_phi_w, Y_psi_w) = ((-[a x] + G_F [v_a x]) E)[1]``. In
+    stability axes at theta = 0 this is ``-V_Y``, ``-V W_X``, ``V (U_X - V_Y)``.
+    """
+    G = check_gradient(G_e)
+    if frame == "stability":
+        theta_f, v_f = 0.0, np.array([V, 0.0, 0.0])
+    elif frame == "body":
+        theta_f = alpha0
+        v_f = V * np.array([math.cos(alpha0), 0.0, math.sin(alpha0)])
+    else:
+        raise LateralModelError(f"frame must be one of {FRAMES}, got {frame!r}")
+    T_f = earth_to_body(0.0, theta_f, 0.0)
+    G_f = T_f @ G @ T_f.T
+    a = G_f @ v_f
+    E = euler_rotation_vectors(theta_f)  # (3, 2): phi, psi
+    rot = -_skew(a) + G_f @ _skew(v_f)
+    side = np.einsum("...j,jk->...k", rot[..., 1, :], E)
+    return np.concatenate([-G_f[..., 1, 1][..., None], side], axis=-1)
 
 
 # --------------------------------------------------------------------------- coefficients

@@ -22,7 +22,8 @@ Rank one ("paper" terms, rolling moment only): ``A(k) = A0 + k b c^T`` with
 k, so the closed-loop characteristic polynomial is affine in k,
 ``det(sI - A0 - k b c^T) = den(s) + k num(s)``: a root locus of ``G(s) = c^T (sI - A0)^-1 b``
 (python-control ``root_locus_map`` of ``ss(A0, b, -c^T, 0)``, whose negative feedback
-closes ``A0 + k b c^T``). The "full" set (C_n and C_Y terms too) is not rank one: batched
+closes ``A0 + k b c^T``). The "aero" and "full" sets (C_n, C_Y and inertial terms) are not
+rank one: batched
 eigenvalues only.
 """
 
@@ -40,7 +41,7 @@ from aero.coefficients import AeroCoefficients
 from aero.errors import LateralModelError
 from lateral.model import TERMS, LateralModel, shear_column
 from lateral.modes import COUPLING_TOL, MODE_NAMES, analyse
-from lateral.shear import check_gradient, shear_stiffness
+from lateral.shear import check_gradient, inertial_terms, shear_stiffness
 
 GRADIENT_NAMES: tuple[str, ...] = tuple(f"{a}_{b}" for a in "UVW" for b in "XYZ")
 CLOSURES: tuple[str, ...] = ("none", "2d", "axisymmetric", "point")
@@ -112,8 +113,10 @@ def shear_state_matrices(
 
     ``terms="paper"`` keeps only the rolling moment about the model frame's x axis
     (C_l_phi, C_l_psi: a24, a25, a34, a35 of Eqs. 19-22), after rotating the coefficient
-    tensor into that frame; ``"full"`` adds the yawing moment (C_n_phi, C_n_psi) and the side
-    force (C_Y_phi, C_Y_psi). Vectorised over the leading axes of ``G_e``.
+    tensor into that frame; ``"aero"`` adds the yawing moment (C_n_phi, C_n_psi) and the side
+    force (C_Y_phi, C_Y_psi); ``"full"`` adds to "aero" the inertial wind-rate terms of the
+    side-force equation (:func:`lateral.shear.inertial_terms`). Vectorised over the leading
+    axes of ``G_e``.
     """
     if terms not in TERMS:
         raise LateralModelError(f"terms must be one of {TERMS}, got {terms!r}")
@@ -137,8 +140,14 @@ def shear_state_matrices(
     if terms == "paper":
         moments[..., 1, :] = 0.0
     A[..., 1:3, 3:5] += qsb * np.einsum("ij,...jk->...ik", m_inv, moments)
-    if terms == "full":
+    if terms in ("aero", "full"):
         A[..., 0, 3:5] += model.condition.q * model.geometry.S / model.mass.mass * k[..., 0, :]
+    if terms == "full":
+        inertial = inertial_terms(
+            G, V=model.condition.V, alpha0=model.condition.alpha0, frame=model.frame
+        )
+        A[..., 0, 0] += inertial[..., 0]
+        A[..., 0, 3:5] += inertial[..., 1:3]
     return A
 
 
@@ -226,7 +235,8 @@ def sweep_gradient(
     closure : one of :data:`CLOSURES` (see the module docstring for which couple)
     base : (3, 3) [1/s] base tensor G_base (default zero)
     point : (3, 3) [1/s] tensor for ``closure="point"``
-    terms : "paper" (rolling moment only, rank one) or "full" (C_n, C_Y terms too)
+    terms : "paper" (rolling moment only, rank one), "aero" (C_n, C_Y terms too) or "full"
+        (aero plus the inertial wind-rate terms)
     reference_attitude : see :func:`lateral.shear.shear_stiffness`
     """
     vals = np.asarray(values, dtype=float).ravel()
@@ -499,11 +509,12 @@ class TermsComparison:
 
 
 def compare_terms(model: LateralModel, coefficients: AeroCoefficients, **sweep) -> TermsComparison:
-    """Run :func:`sweep_gradient` with ``terms="paper"`` and ``"full"`` (same other options)."""
+    """Run :func:`sweep_gradient` with ``terms="paper"`` and ``"aero"`` (same other options);
+    the ``full`` attribute holds the "aero" sweep (all aerodynamic stiffness terms)."""
     if "terms" in sweep:
         raise LateralModelError("compare_terms sets terms itself; do not pass it")
     paper = sweep_gradient(model, coefficients, terms="paper", **sweep)
-    full = sweep_gradient(model, coefficients, terms="full", **sweep)
+    full = sweep_gradient(model, coefficients, terms="aero", **sweep)
     d = np.abs(full.eigenvalues[:, :, None] - paper.eigenvalues[:, None, :])
     shift = np.max(np.min(d, axis=2), axis=1)
     shift.setflags(write=False)

@@ -893,7 +893,7 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
                 why,
             )
         )
-    full = sweep(SWEEP_STEPS[0], terms="full")
+    full = sweep(SWEEP_STEPS[0], terms="aero")
     full_changes = mode_changes(full, model)
     paper_changes = mode_changes(paper_sweep, model)
     k_end = int(np.argmax(np.abs(paper_sweep.values)))

@@ -197,7 +197,7 @@ def test_full_shear_terms_enter_as_the_lateral_equations_say(frame):
     q, S, b, m = a.condition.q, a.geometry.S, a.geometry.b, a.mass.mass
     Ixx, Izz, Ixz, _ = _frame_data(frame)
     det = Ixx * Izz - Ixz**2
-    for terms in ("paper", "full"):
+    for terms in ("paper", "aero"):
         model = build_model(
             a.mass,
             a.condition,
@@ -209,10 +209,10 @@ def test_full_shear_terms_enter_as_the_lateral_equations_say(frame):
         expected = np.zeros((5, 5))
         for col, ang in ((3, "phi"), (4, "psi")):
             roll = q * S * b * values[f"C_l_{ang}"]
-            yaw = q * S * b * values[f"C_n_{ang}"] if terms == "full" else 0.0
+            yaw = q * S * b * values[f"C_n_{ang}"] if terms == "aero" else 0.0
             expected[1, col] = (roll * Izz + yaw * Ixz) / det
             expected[2, col] = (Ixx * yaw + Ixz * roll) / det
-            if terms == "full":
+            if terms == "aero":
                 expected[0, col] = q * S * values[f"C_Y_{ang}"] / m
         # the same products summed in another order: rounding of a few operations, and
         # atol for the exact zeros of the uniform-flow part (|A| ~ 1e2)

@@ -106,7 +106,7 @@ def test_grid_classification_agrees_with_an_independent_eig():
 
 
 def test_full_terms_have_no_boundaries_and_bad_axes_are_refused():
-    mm = mode_map(MODEL, COEFFS, x=AX[::10], y=AX[::10], terms="full")
+    mm = mode_map(MODEL, COEFFS, x=AX[::10], y=AX[::10], terms="aero")
     assert mm.zero_line is None
     with pytest.raises(LateralModelError, match="different"):
         mode_map(MODEL, COEFFS, x_name="W_Z", y_name="W_Z", x=AX, y=AX)

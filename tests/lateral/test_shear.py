@@ -102,7 +102,7 @@ def _paper_model_A(G, attitude="level", frame="stability", terms="paper", coeffs
 
 def test_shear_terms_vanish_in_uniform_flow():
     co = _general_coefficients(MODEL.condition.alpha0)
-    for terms in ("paper", "full"):
+    for terms in ("paper", "aero"):
         _, A = _paper_model_A(np.zeros((3, 3)), terms=terms, coeffs=co)
         np.testing.assert_array_equal(A, MODEL.A)
 
@@ -156,8 +156,8 @@ def test_paper_terms_at_level_attitude_are_the_table_values():
 def test_full_terms_give_the_same_eigenvalues_in_body_and_stability_axes(attitude):
     G = RNG.normal(scale=0.1, size=(3, 3))
     co = _general_coefficients(MODEL.condition.alpha0)
-    _, A_s = _paper_model_A(G, attitude=attitude, terms="full", coeffs=co)
-    _, A_b = _paper_model_A(G, attitude=attitude, frame="body", terms="full", coeffs=co)
+    _, A_s = _paper_model_A(G, attitude=attitude, terms="aero", coeffs=co)
+    _, A_b = _paper_model_A(G, attitude=attitude, frame="body", terms="aero", coeffs=co)
     # a similarity transform: eigenvalues agree to rounding, eps |A| ~ 1e-14 for the
     # separated roots (closest pair ~1e-3 apart, conditioning < 1e3): 1e-10 absolute
     np.testing.assert_allclose(
@@ -180,7 +180,7 @@ def test_full_equals_paper_when_only_rolling_coefficients_exist():
     G = RNG.normal(scale=0.1, size=(3, 3))
     co = lifting_line_coefficients(REF, C_L_alpha=4.8, taper=0.27, alpha=MODEL.condition.alpha0)
     _, A_p = _paper_model_A(G, coeffs=co)
-    _, A_f = _paper_model_A(G, terms="full", coeffs=co)
+    _, A_f = _paper_model_A(G, terms="aero", coeffs=co)
     # the C_n, C_Y stiffness is exactly 0 here (no C_n, C_Y shear coefficients); the
     # paper rows are the same operations: identical but for added zeros, 1e-15 absolute
     np.testing.assert_allclose(A_f, A_p, atol=1e-15)
@@ -348,7 +348,7 @@ def test_trim_and_level_attitudes_differ_for_a_two_dimensional_closure():
 
 @pytest.mark.parametrize("frame", ["stability", "body"])
 def test_full_sweep_terms_equal_an_independent_assembly(frame):
-    """shear_state_matrices(terms="full") against the lateral equations written out with
+    """shear_state_matrices(terms="aero") against the lateral equations written out with
     the brute-force stiffness: v_dot += q S C_Y_q / m, (p_dot, r_dot) += solve(J, q S b
     (C_l_q, C_n_q)) for q in (phi, psi)."""
     from lateral.model import in_frame
@@ -361,7 +361,7 @@ def test_full_sweep_terms_equal_an_independent_assembly(frame):
     q, S, b, mass = m.condition.q, m.geometry.S, m.geometry.b, m.mass.mass
     Ixx, Izz, Ixz = m.inertias
     inertia = np.array([[Ixx, -Ixz], [-Ixz, Izz]])  # I_xx p_dot - I_xz r_dot = L, ...
-    for terms in ("paper", "full"):
+    for terms in ("paper", "aero"):
         A = shear_state_matrices(m, co, G, terms=terms, reference_attitude="trim")
         expected = np.zeros((5, 5))
         moments = q * S * b * k[1:3].copy()
@@ -373,4 +373,4 @@ def test_full_sweep_terms_equal_an_independent_assembly(frame):
         # the finite-difference error 1e-10 of k (above) is 1e-8 relative to k ~ 1e-2;
         # rtol 1e-6, atol for the exact zeros
         np.testing.assert_allclose(A - m.A, expected, rtol=1e-6, atol=1e-9)
-        assert np.all((A - m.A)[0, 3:5] != 0.0) == (terms == "full")
+        assert np.all((A - m.A)[0, 3:5] != 0.0) == (terms == "aero")

@@ -120,7 +120,7 @@ CASES = [(cl, k) for cl in ("none", "2d", "axisymmetric") for k in (-0.25, -0.1,
 
 
 @pytest.mark.parametrize(("closure", "k"), CASES)
-@pytest.mark.parametrize("terms", ["paper", "full"])
+@pytest.mark.parametrize("terms", ["paper", "aero"])
 def test_counts_agree_with_routh_hurwitz_and_sturm(closure, k, terms):
     sw = sweep_gradient(MODEL, COEFFS, values=[k], closure=closure, terms=terms)
     poly = charpoly(np.array(sw.A[0]))
