@@ -28,6 +28,8 @@ from lateral.model import (
     AirplaneData,
     DerivativeSet,
     LateralModel,
+    MassData,
+    _matrices,
     build_model,
     load_airplane,
 )
@@ -72,6 +74,7 @@ class CalibrationResult:
     eigenvalues : (5,) complex array [1/s], of the calibrated model (sorted)
     candidates : tuple of (freed, norm of log change or nan if it failed), every subset tried
     label : str
+    mass : MassData, the mass data of the calibrated model (changed if an inertia was freed)
     """
 
     base: DerivativeSet
@@ -85,6 +88,7 @@ class CalibrationResult:
     eigenvalues: np.ndarray
     candidates: tuple
     label: str = CALIBRATED_LABEL
+    mass: MassData | None = None
 
 
 def baseline_roots(eigenvalues: np.ndarray) -> np.ndarray:
@@ -109,17 +113,38 @@ def baseline_roots(eigenvalues: np.ndarray) -> np.ndarray:
     return np.array([dr.real, dr.imag, real[0], real[1]])
 
 
+#: Mass-data entries that a calibration may free besides the derivatives.
+INERTIA_NAMES: tuple[str, ...] = ("I_xx", "I_zz")
+
+
 def _apply(base: DerivativeSet, freed, x) -> DerivativeSet:
-    changes = {n: getattr(base, n) * math.exp(xi) for n, xi in zip(freed, x, strict=True)}
+    changes = {
+        n: getattr(base, n) * math.exp(xi)
+        for n, xi in zip(freed, x, strict=True)
+        if n not in INERTIA_NAMES
+    }
     return replace(base, name=f"{base.name}-calibrated", **changes)
+
+
+def _apply_mass(mass: MassData, freed, x) -> MassData:
+    changes = {
+        n: getattr(mass, n) * math.exp(xi)
+        for n, xi in zip(freed, x, strict=True)
+        if n in INERTIA_NAMES
+    }
+    return replace(mass, **changes) if changes else mass
+
+
+def _state_matrix(airplane: AirplaneData, base, freed, x) -> np.ndarray:
+    """A of the uniform-flow model (arrays only: no python-control object per call)."""
+    mass = _apply_mass(airplane.mass, freed, x)
+    derivs = _apply(base, freed, x)
+    return _matrices(mass, airplane.condition, airplane.geometry, derivs, "stability", None)[0]
 
 
 def _solve(airplane: AirplaneData, base, freed, target, *, tol=1e-12, max_iter=50):
     def F(x):
-        m = build_model(
-            airplane.mass, airplane.condition, airplane.geometry, _apply(base, freed, x)
-        )
-        return baseline_roots(np.linalg.eigvals(m.A)) - target
+        return baseline_roots(np.linalg.eigvals(_state_matrix(airplane, base, freed, x))) - target
 
     x = np.zeros(len(freed))
     scale = np.abs(target)
@@ -151,6 +176,7 @@ def calibrate(
     base: str | DerivativeSet = DEFAULT_BASE,
     targets: BaselineTargets = PAPER_BASELINE,
     free: tuple[str, ...] | None = None,
+    pool: tuple[str, ...] | None = None,
 ) -> CalibrationResult:
     """Calibrate a derivative base set so that the uniform-flow eigenvalues hit ``targets``.
 
@@ -159,8 +185,12 @@ def calibrate(
     airplane : AirplaneData, default the twin-jet (:func:`lateral.model.load_airplane`)
     base : name of a base set in ``airplane`` or a DerivativeSet (stability axes)
     targets : BaselineTargets [1/s]
-    free : derivatives to free (names from :data:`lateral.model.DERIVATIVE_NAMES`), or None
-        to try every subset of four nonzero derivatives and keep the smallest change.
+    free : derivatives to free (names from :data:`lateral.model.DERIVATIVE_NAMES`, or the
+        inertias :data:`INERTIA_NAMES`), or None to try every subset of four names of
+        ``pool`` and keep the smallest change.
+    pool : names to choose the freed subset from when ``free`` is None (default: the
+        nonzero derivatives of the base set). The consistent model frees only sideslip
+        derivatives and inertias, so that its rate derivatives stay the lattice's.
 
     Returns
     -------
@@ -176,19 +206,23 @@ def calibrate(
     airplane = load_airplane() if airplane is None else airplane
     base_set = airplane.base(base) if isinstance(base, str) else base
     target = targets.vector()
-    base_model = build_model(airplane.mass, airplane.condition, airplane.geometry, base_set)
-    base_eigs = np.sort_complex(np.linalg.eigvals(base_model.A))
-    if free is None:
-        nonzero = [n for n in DERIVATIVE_NAMES if getattr(base_set, n) != 0.0]
-        subsets = list(itertools.combinations(nonzero, len(target)))
-    else:
-        for n in free:
-            if n not in DERIVATIVE_NAMES:
-                raise LateralModelError(
-                    f"cannot free {n!r}: valid derivatives are {', '.join(DERIVATIVE_NAMES)}"
-                )
-            if getattr(base_set, n) == 0.0:
+    base_eigs = np.sort_complex(np.linalg.eigvals(_state_matrix(airplane, base_set, (), ())))
+    valid = DERIVATIVE_NAMES + INERTIA_NAMES
+
+    def check(names):
+        for n in names:
+            if n not in valid:
+                raise LateralModelError(f"cannot free {n!r}: valid names are {', '.join(valid)}")
+            if n in DERIVATIVE_NAMES and getattr(base_set, n) == 0.0:
                 raise LateralModelError(f"cannot free {n!r}: it is 0 in the base set (log scale)")
+
+    if free is None:
+        if pool is None:
+            pool = tuple(n for n in DERIVATIVE_NAMES if getattr(base_set, n) != 0.0)
+        check(pool)
+        subsets = list(itertools.combinations(pool, len(target)))
+    else:
+        check(free)
         subsets = [tuple(free)]
     best = None
     candidates = []
@@ -206,7 +240,8 @@ def calibrate(
         raise LateralModelError(f"no calibration of {base_set.name!r} freeing {subsets} converged")
     _, freed, x, f = best
     result = _apply(base_set, freed, x)
-    model = build_model(airplane.mass, airplane.condition, airplane.geometry, result)
+    mass = _apply_mass(airplane.mass, freed, x)
+    model = build_model(mass, airplane.condition, airplane.geometry, result)
     x = np.array(x)
     achieved, residuals = f + target, np.array(f)
     eigs = np.sort_complex(np.linalg.eigvals(model.A))
@@ -223,6 +258,7 @@ def calibrate(
         base_eigenvalues=base_eigs,
         eigenvalues=eigs,
         candidates=tuple(candidates),
+        mass=mass,
     )
 
 
