@@ -19,7 +19,8 @@ from pathlib import Path
 
 from aero.aircraft import load_aircraft
 from aero.solver import compute_coefficients
-from studies.report import ReportOptions, build_report
+from studies.report.content import ReportOptions
+from studies.report.page import build_report
 
 
 def main(argv=None) -> int:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import sys
 
@@ -96,3 +97,46 @@ def test_cli_output_into_a_closed_pipe_is_quiet():
     proc.wait(timeout=120)
     proc.stderr.close()
     assert "error" not in err.lower()
+
+
+@pytest.mark.parametrize("flag", ["--help", "--version"])
+def test_help_and_version_import_no_heavy_module(flag):
+    # The parser loads only the module of the command that runs (issue 13): the top-level
+    # help and the version need none of python-control, scipy.signal or matplotlib.
+    code = (
+        "import sys\n"
+        "from studies.cli import main\n"
+        "try:\n"
+        f"    main([{flag!r}])\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "bad = [m for m in ('control', 'scipy.signal', 'matplotlib', 'casadi') "
+        "if m in sys.modules]\n"
+        "print('HEAVY:' + ','.join(bad))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "HEAVY:"
+
+
+def test_registry_summaries_are_the_commands_own_help_lines():
+    # The stand-ins of unloaded commands show the registry's summary; the real parsers must
+    # say the same, or `windshear --help` would disagree with the loaded command.
+    from studies.cli import COMMANDS, build_parser
+
+    parser = build_parser(load_all=True)
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    real = {a.dest: a.help for a in sub._choices_actions}
+    assert real == {c.name: c.summary for c in COMMANDS}
+    # Every registered command is in the registry, in the registry's order.
+    assert list(sub.choices) == [c.name for c in COMMANDS]
+
+
+def test_top_level_help_lists_every_command(capsys):
+    from studies.cli import COMMANDS
+
+    with pytest.raises(SystemExit) as info:
+        main(["--help"])
+    assert info.value.code == 0
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps to the terminal width
+    for c in COMMANDS:
+        assert c.name in out and c.summary in out

@@ -11,7 +11,7 @@ from lateral.calibrate import default_model
 from lateral.modemap import mode_map
 from lateral.shear import twin_jet_lifting_line
 from lateral.sweep import locus_points, rank_one_loop, root_locus, sweep_gradient, sweep_values
-from studies.figures_lateral import (
+from studies.report.figures.lateral import (
     plot_eigenvalue_distribution,
     plot_mode_map,
     plot_root_locus,

@@ -19,9 +19,9 @@ import pytest
 
 from aero.coefficients import COLUMNS, ROWS, AeroCoefficients, Reference
 from aero.units import FT
-from studies import cmd_coefficients
+from studies.cli import coefficients as cmd_coefficients
 from studies.cli import main
-from studies.figures_coefficients import (
+from studies.report.figures.coefficients import (
     MOMENT_ROWS,
     plot_shear_moment_bars,
     plot_shear_moments,

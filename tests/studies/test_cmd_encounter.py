@@ -240,8 +240,8 @@ def test_cli_bad_input_exits_2(stand_in_solver, capsys, argv, message):
 
 def test_figures_draw_the_study_data(stand_in_solver):
     """Each figure plots the study's series (in the paper's units) and the paper's marks."""
-    from studies import figures_encounter as fe
     from studies.encounter import run_encounter
+    from studies.report.figures import encounter as fe
 
     study = run_encounter(spacing=200.0, lateral_offset=150.0)
     r = study.result

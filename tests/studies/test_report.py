@@ -14,8 +14,9 @@ import pytest
 from matplotlib.image import imread
 
 from studies.cli import main
-from studies.report import ReportOptions, build_report
-from studies.report_studies import STUDIES
+from studies.report.content import ReportOptions
+from studies.report.page import build_report
+from studies.report.sections import STUDIES
 
 pytestmark = pytest.mark.slow
 
@@ -206,7 +207,7 @@ def test_sideslip_matrix_vanishes_at_zero_and_is_odd_in_beta(report):
 def test_same_inputs_give_the_same_numbers(report):
     """Determinism: a second, independent run of the encounter study (lattice solve, CasADi
     allocation) reproduces the first run's table values bit for bit."""
-    from studies.report_studies import study_encounter
+    from studies.report.encounter import study_encounter
 
     _, result, _ = report
     again = study_encounter(ReportOptions(fast=True), {})

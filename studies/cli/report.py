@@ -35,7 +35,8 @@ def register(subparsers) -> None:
 def run(args) -> int:
     from aero.aircraft import AIRCRAFT_NAMES
     from aero.wind import PRESETS
-    from studies.report import ReportOptions, build_report
+    from studies.report.content import ReportOptions
+    from studies.report.page import build_report
 
     # Checked before any work, so that a typo costs nothing and writes nothing.
     if args.aircraft not in AIRCRAFT_NAMES:

@@ -36,7 +36,7 @@ from lateral.sweep import (
     sweep_gradient,
     sweep_values,
 )
-from studies.jsonout import dumps
+from studies.cli.jsonout import dumps
 
 
 def _pair(z) -> list[float]:
@@ -313,7 +313,7 @@ def _run_sweep(args) -> int:
 
 
 def _write_sweep_figures(out: Path, sw, loop, fine) -> None:
-    from studies.figures_lateral import (
+    from studies.report.figures.lateral import (
         plot_eigenvalue_distribution,
         plot_root_locus,
         plot_spiral_yaw_responses,
@@ -374,7 +374,7 @@ def _run_modemap(args) -> int:
         },
     }
     if args.out:
-        from studies.figures_lateral import plot_mode_map
+        from studies.report.figures.lateral import plot_mode_map
 
         path = Path(args.out)
         path.mkdir(parents=True, exist_ok=True)

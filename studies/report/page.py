@@ -1,6 +1,6 @@
 """The report: every study on the built-in defaults, one self-contained HTML page.
 
-``build_report`` runs the studies of :mod:`studies.report_studies` in order, each of which
+``build_report`` runs the studies of :mod:`studies.report.sections` in order, each of which
 returns a :class:`StudyOutput` (figures, CSV series, paper-vs-project comparisons). The page,
 the PNG and CSV files and ``manifest.json`` are written into a temporary folder beside the
 target and moved into place only when everything succeeded, so a failed run never leaves a
@@ -20,108 +20,21 @@ import platform
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 from importlib import metadata, resources
 from pathlib import Path
 
-import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from aero.errors import StudyError
-
-
-@dataclass(frozen=True)
-class ReportFigure:
-    """One figure of the report: a matplotlib Figure, its file stem and caption."""
-
-    stem: str
-    figure: Figure
-    caption: str
-
-
-@dataclass(frozen=True)
-class Series:
-    """A table of numbers written as ``<stem>.csv``: column names and rows."""
-
-    stem: str
-    columns: tuple[str, ...]
-    rows: np.ndarray
-
-    def __post_init__(self):
-        rows = np.atleast_2d(np.asarray(self.rows, dtype=np.float64))
-        if rows.shape[1] != len(self.columns):
-            raise StudyError(
-                f"series {self.stem!r}: {rows.shape[1]} columns of data, {len(self.columns)} names"
-            )
-        rows.setflags(write=False)
-        object.__setattr__(self, "rows", rows)
-        object.__setattr__(self, "columns", tuple(self.columns))
-
-
-#: Verdicts of the comparison table.
-VERDICTS: tuple[str, ...] = ("reproduced", "by construction", "differs", "qualitative")
-
-
-@dataclass(frozen=True)
-class Comparison:
-    """One row of the "paper vs this project" table.
-
-    ``paper`` is the paper's statement as text (it may be a range or a sentence), ``ours``
-    the computed value(s) as text, ``value`` the main computed number (for parsing back),
-    ``difference`` text, ``verdict`` one of :data:`VERDICTS` ("by construction": the
-    agreement holds because an input was calibrated or fitted to the paper's number), and
-    ``reason`` why.
-    """
-
-    item: str
-    paper: str
-    ours: str
-    value: float
-    difference: str
-    verdict: str
-    reason: str
-
-    def __post_init__(self):
-        object.__setattr__(self, "value", float(self.value))
-        if self.verdict not in VERDICTS:
-            raise StudyError(f"verdict must be one of {', '.join(VERDICTS)}, got {self.verdict!r}")
-
-
-@dataclass(frozen=True)
-class StudyOutput:
-    """What one study contributes to the report."""
-
-    title: str
-    text: str
-    figures: tuple[ReportFigure, ...] = ()
-    series: tuple[Series, ...] = ()
-    comparisons: tuple[Comparison, ...] = ()
-    inputs: dict = field(default_factory=dict)
-    #: Assumptions and data status lines, shown as a list under the study's text.
-    notes: tuple[str, ...] = ()
-
-
-@dataclass(frozen=True)
-class ReportOptions:
-    """Inputs of a report run (recorded in the manifest)."""
-
-    aircraft: str = "twin-jet"
-    preset: str = "vicroy"
-    fast: bool = False
-
-
-@dataclass(frozen=True)
-class ReportResult:
-    """Where the report went and what it holds."""
-
-    path: Path
-    studies: tuple[StudyOutput, ...]
-    wall_times: dict
-
-
-Study = Callable[[ReportOptions, dict], StudyOutput]
+from studies.report.content import (
+    ReportOptions,
+    ReportResult,
+    Series,
+    Study,
+    StudyOutput,
+)
 
 #: Data files whose hashes go into the manifest: (package, file name pattern).
 DATA_PACKAGES = ("aero", "lateral", "studies")
@@ -289,7 +202,7 @@ def build_report(
         Target folder; replaced as a whole when the new report is complete.
     options : ReportOptions
     studies : sequence of (name, callable), optional
-        Defaults to :data:`studies.report_studies.STUDIES`. Each callable takes the
+        Defaults to :data:`studies.report.sections.STUDIES`. Each callable takes the
         options and a shared dict (results of earlier studies, keyed by study name) and
         returns a StudyOutput.
     progress : bool
@@ -304,7 +217,7 @@ def build_report(
     if options is None:
         options = ReportOptions()
     if studies is None:
-        from studies.report_studies import STUDIES
+        from studies.report.sections import STUDIES
 
         studies = STUDIES
     target = _prepare_target(Path(out_dir))

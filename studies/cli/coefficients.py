@@ -326,7 +326,7 @@ def run(args) -> int:
     if args.out is not None:
         _write_outputs(Path(args.out), aircraft, coeffs, args, lattice)
     if args.json:
-        from studies.jsonout import dumps
+        from studies.cli.jsonout import dumps
 
         print(dumps(coefficients_document(aircraft, coeffs)))
     else:
@@ -338,7 +338,7 @@ def _write_outputs(out: Path, aircraft, coeffs, args, lattice) -> None:
     """Fig. 3 PNG + CSV and the full coefficient CSV. For a shipped configuration with a
     stabilizer the figure compares it with ``twin-jet-wing`` (as the paper's Fig. 3);
     otherwise it shows the one configuration."""
-    from studies.figures_coefficients import plot_shear_moment_bars, shear_moment_table
+    from studies.report.figures.coefficients import plot_shear_moment_bars, shear_moment_table
 
     out.mkdir(parents=True, exist_ok=True)
     configs, labels = [coeffs], [aircraft.name]

@@ -110,7 +110,7 @@ def write_outputs(study, out: Path) -> list[Path]:
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from studies import figures_encounter as fe
+    from studies.report.figures import encounter as fe
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -140,8 +140,8 @@ def write_outputs(study, out: Path) -> list[Path]:
 
 def run(args) -> int:
     """Entry point of ``windshear encounter``."""
+    from studies.cli.jsonout import dumps
     from studies.encounter import run_encounter
-    from studies.jsonout import dumps
 
     if args.spacing is not None and not args.spacing > 0.0:
         raise StudyError(f"--spacing must be > 0 m, got {args.spacing} m")

@@ -1,0 +1,141 @@
+"""The ``windshear`` command line.
+
+Each sub-command lives in a module of this package (``studies/cli/<command>.py``) exposing
+``register(subparsers)``; the module sets ``func`` on its parser. The registry
+:data:`COMMANDS` names each command's module and one-line summary, so that the parser is
+built with only the module of the command that runs: ``windshear --help`` and ``--version``
+import neither python-control nor matplotlib. Input errors
+(:class:`aero.errors.WindshearError`) print one clear line and exit with status 2, as do
+usage errors; a traceback means a bug.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import os
+import sys
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from aero import __version__
+from aero.errors import WindshearError
+
+
+@dataclass(frozen=True)
+class Command:
+    """One sub-command: its name, the module that registers it and its ``--help`` line."""
+
+    name: str
+    module: str
+    summary: str
+
+
+#: The sub-commands, in the order ``--help`` lists them. A module may register several
+#: (``studies.cli.lateral``: lateral, sweep, modemap); its parsers must use these summaries
+#: (a test checks it).
+COMMANDS: tuple[Command, ...] = (
+    Command(
+        "report",
+        "studies.cli.report",
+        "reproduce the paper: every study, one HTML page with figures and tables",
+    ),
+    Command(
+        "coefficients",
+        "studies.cli.coefficients",
+        "wind-shear and conventional aerodynamic coefficients of one aircraft",
+    ),
+    Command(
+        "encounter",
+        "studies.cli.encounter",
+        "fixed glide path through a microburst: shear moments and control authority",
+    ),
+    Command("lateral", "studies.cli.lateral", "baseline lateral eigenvalues and calibration"),
+    Command("sweep", "studies.cli.lateral", "eigenvalues over one wind gradient"),
+    Command("modemap", "studies.cli.lateral", "mode structure over two wind gradients"),
+)
+
+
+def _selected(argv: Sequence[str]) -> str | None:
+    """The sub-command named on the command line (the top-level options take no value)."""
+    for token in argv:
+        if token == "--":
+            return None
+        if not token.startswith("-"):
+            return token
+    return None
+
+
+def build_parser(
+    argv: Sequence[str] | None = None, *, load_all: bool = False
+) -> argparse.ArgumentParser:
+    """The ``windshear`` parser, with the full parser of the command in ``argv`` only.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The command line (without the program name); the command it names is loaded.
+    load_all : bool
+        Load every command's module (for tests and documentation).
+    """
+    parser = argparse.ArgumentParser(
+        prog="windshear",
+        description=(
+            "Aerodynamics and lateral dynamics of airplanes in spatially sheared wind "
+            "(a reproduction of D. D. Vicroy, J. Aircraft 1989)."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log diagnostics")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    selected = _selected(argv or ())
+    modules = {c.module for c in COMMANDS if load_all or c.name == selected}
+    for command in COMMANDS:
+        if command.name in sub.choices:
+            continue  # registered with an earlier command of the same module
+        if command.module in modules:
+            importlib.import_module(command.module).register(sub)
+        else:
+            # A stand-in that only lists the command; never run (its name selects the module).
+            sub.add_parser(command.name, help=command.summary, add_help=False)
+    return parser
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"windshear: warning: {message}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    if argv is None:
+        argv = sys.argv[1:]
+    parser = build_parser(argv)
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING)
+    if not getattr(args, "func", None):
+        parser.print_help(sys.stderr)
+        return 2
+    with warnings.catch_warnings():
+        # Warnings are for the user of the command: printed as one line each, whatever
+        # filters the calling process set (pytest turns them into errors).
+        warnings.simplefilter("default")
+        warnings.showwarning = _show_warning
+        try:
+            return int(args.func(args) or 0)
+        except WindshearError as exc:
+            print(f"windshear: error: {exc}", file=sys.stderr)
+            return 2
+        except BrokenPipeError:
+            # The reader went away (e.g. `windshear lateral | head`): stop quietly, as the
+            # Python documentation recommends, without a second error at interpreter exit.
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            return 1
+        except OSError as exc:
+            print(f"windshear: error: {exc}", file=sys.stderr)
+            return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,368 @@
+"""Figs. 4-7: the microburst encounter and the control authority it takes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from aero.coefficients import ROWS
+from studies.report.common import (
+    ALPHA_COEFFICIENTS,
+    coefficients_for,
+)
+from studies.report.content import Comparison, ReportFigure, ReportOptions, Series, StudyOutput
+
+# --------------------------------------------------------------------------- Figs. 4-7
+
+#: Lateral offsets of the track from the microburst axis scanned by the encounter study
+#: [m] (full report; ``--fast`` takes every other one).
+OFFSETS_M = tuple(float(v) for v in np.arange(0.0, 1201.0, 50.0))
+#: Output spacing along the path [m] (full report, ``--fast``).
+SPACING_M = (10.0, 40.0)
+
+
+def _range_verdict(ours, paper, tol) -> tuple[str, str]:
+    d = (ours[0] - paper[0], ours[1] - paper[1])
+    ok = abs(d[0]) <= tol and abs(d[1]) <= tol
+    # The presets were fitted to these very ranges (reference notes): agreement is by
+    # construction, not an independent reproduction.
+    return ("by construction" if ok else "differs"), f"{d[0]:+.3g} / {d[1]:+.3g}"
+
+
+def _encounter_paths(options, shared, aircraft):
+    """The on-axis encounter (the paper's path) and the offset scan of peak authorities."""
+    from aero.wind import get_preset
+    from studies.allocation import control_set, moment_increments, paper_authority
+    from studies.encounter import GlidePath, compute_encounter, run_encounter
+
+    coeffs = coefficients_for(aircraft, options, shared, alpha=ALPHA_COEFFICIENTS)
+    preset = get_preset(options.preset)
+    spacing = SPACING_M[1] if options.fast else SPACING_M[0]
+    offsets = OFFSETS_M[::2] if options.fast else OFFSETS_M
+    controls = control_set(coeffs)
+    peaks = []
+    for off in offsets:
+        path = GlidePath(
+            crossing_height=preset.crossing_height, spacing=spacing, lateral_offset=off
+        )
+        res = compute_encounter(preset.field, coeffs, path=path)
+        auth = paper_authority(moment_increments(res.increments), controls)
+        peaks.append((off, auth.peak_roll_pct, auth.peak_elevator_pct))
+    peaks = np.array(peaks)
+    # The offset track is the one with the largest roll demand: a stated criterion, never a
+    # fit to the paper's 9 %.
+    worst = float(peaks[int(np.argmax(peaks[:, 1])), 0])
+    on_axis = run_encounter(
+        preset=options.preset, aircraft=aircraft, spacing=spacing, coefficients=coeffs
+    )
+    offset = run_encounter(
+        preset=options.preset,
+        aircraft=aircraft,
+        spacing=spacing,
+        lateral_offset=worst,
+        coefficients=coeffs,
+    )
+    return preset, on_axis, offset, peaks, worst
+
+
+def _offset_figure(peaks, worst):
+    from matplotlib.figure import Figure
+
+    from studies.encounter import PAPER_PEAK_ELEVATOR_PCT, PAPER_PEAK_ROLL_PCT
+
+    fig = Figure(figsize=(7, 4), layout="constrained")
+    ax = fig.subplots()
+    ax.plot(peaks[:, 0], peaks[:, 1], "o-", ms=3, label="peak roll authority")
+    ax.plot(peaks[:, 0], peaks[:, 2], "s-", ms=3, label="peak elevator authority")
+    ax.axhline(PAPER_PEAK_ROLL_PCT, ls="--", color="C0", lw=0.8, label="paper: roll 9 %")
+    ax.axhline(PAPER_PEAK_ELEVATOR_PCT, ls="--", color="C1", lw=0.8, label="paper: elevator 21 %")
+    ax.axvline(worst, color="0.5", lw=0.8)
+    ax.set_xlabel("lateral offset of the track from the microburst axis [m]")
+    ax.set_ylabel("% of control authority")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def _control_notes(controls) -> tuple[str, ...]:
+    """One line per control surface: limits, powers and where each number came from."""
+    lines = []
+    for rec in controls.describe():
+        unit = rec["unit"]
+        powers = ", ".join(
+            f"{row} {rec[f'{row}_per_{unit}']:+.4g} per {unit} ({rec[f'{row}_source']})"
+            for row in ("C_l", "C_m", "C_n")
+        )
+        lines.append(
+            f"{rec['name']}: travel {rec['lower']:g} to {rec['upper']:g} {rec['limit_unit']} "
+            f"({rec['limit_source']}); {powers}"
+        )
+    return tuple(lines)
+
+
+def _preset_notes(preset) -> tuple[str, ...]:
+    params = ", ".join(
+        f"{k} = {v[0]:g} {v[1]} [{v[2]}]" if isinstance(v, tuple) and len(v) == 3 else f"{k} = {v}"
+        for k, v in preset.parameters.items()
+    )
+    return (f"preset {preset.name!r}: {params}; crossing height {preset.crossing_height:g} m",)
+
+
+def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> StudyOutput:
+    from studies.encounter import PAPER_PEAK_ELEVATOR_PCT, PAPER_PEAK_ROLL_PCT, PAPER_RANGES
+    from studies.report.figures.encounter import (
+        figure_air_data,
+        figure_allocation,
+        figure_authority,
+        figure_increments,
+        figure_path,
+    )
+
+    preset, on_axis, offset, peaks, worst = _encounter_paths(options, shared, aircraft)
+    shared[("encounter", aircraft)] = (on_axis, offset)
+    r0, r1 = on_axis.result, offset.result
+    rng = r0.ranges()
+    comps = []
+    if not stem:  # the ranges depend on the field and path only: report them once
+        verdict, diff = _range_verdict(rng.tas_kt, PAPER_RANGES.tas_kt, 5.0)
+        comps.append(
+            Comparison(
+                "Encounter: true airspeed range [kt]",
+                f"{PAPER_RANGES.tas_kt[0]:g} to {PAPER_RANGES.tas_kt[1]:g}",
+                f"{rng.tas_kt[0]:.1f} to {rng.tas_kt[1]:.1f}",
+                rng.tas_kt[1],
+                diff,
+                verdict,
+                f"criterion: each end within 5 kt; preset {preset.name!r} is a surrogate "
+                "field fitted to the paper's ranges, not the paper's cloud-model field",
+            )
+        )
+        verdict, diff = _range_verdict(rng.shear_per_s, PAPER_RANGES.shear_per_s, 0.03)
+        comps.append(
+            Comparison(
+                "Encounter: body-axis shears [1/s]",
+                f"{PAPER_RANGES.shear_per_s[0]:g} to {PAPER_RANGES.shear_per_s[1]:g}",
+                f"{rng.shear_per_s[0]:.3f} to {rng.shear_per_s[1]:.3f}",
+                rng.shear_per_s[1],
+                diff,
+                verdict,
+                "criterion: each end within 0.03 1/s; surrogate field",
+            )
+        )
+        flipped = (-rng.alpha_change_deg[1], -rng.alpha_change_deg[0])
+        verdict, diff = _range_verdict(flipped, PAPER_RANGES.alpha_change_deg, 2.0)
+        comps.append(
+            Comparison(
+                "Encounter: change in angle of attack [deg]",
+                f"{PAPER_RANGES.alpha_change_deg[0]:g} to {PAPER_RANGES.alpha_change_deg[1]:g}"
+                " (sign unstated)",
+                f"{rng.alpha_change_deg[0]:.1f} to {rng.alpha_change_deg[1]:.1f} "
+                "(aerodynamic sign: a downdraft lowers alpha)",
+                rng.alpha_change_deg[0],
+                diff + " (ours with the sign flipped)",
+                verdict,
+                "criterion: each end within 2 deg after flipping our sign, which the paper "
+                "most likely used; surrogate field",
+            )
+        )
+    preset_rows = []
+    if not stem:
+        from aero.wind import PRESETS, get_preset
+        from studies.encounter import GlidePath, compute_encounter
+
+        for number, name in enumerate(PRESETS):
+            other = get_preset(name)
+            path = GlidePath(crossing_height=other.crossing_height, spacing=r0.path.spacing)
+            rr = compute_encounter(other.field, on_axis.coefficients, path=path).ranges()
+            preset_rows.append([number, *rr.tas_kt, *rr.shear_per_s, *rr.alpha_change_deg])
+            if name == "paper-ranges" and name != preset.name:
+                verdicts = [
+                    _range_verdict(rr.tas_kt, PAPER_RANGES.tas_kt, 5.0),
+                    _range_verdict(rr.shear_per_s, PAPER_RANGES.shear_per_s, 0.03),
+                    _range_verdict(
+                        (-rr.alpha_change_deg[1], -rr.alpha_change_deg[0]),
+                        PAPER_RANGES.alpha_change_deg,
+                        2.0,
+                    ),
+                ]
+                ok = all(v == "by construction" for v, _ in verdicts)
+                comps.append(
+                    Comparison(
+                        "Encounter ranges with the 'paper-ranges' preset (TAS kt; shears "
+                        "1/s; alpha change deg)",
+                        "130 to 148; -0.12 to 0.15; -3 to 13",
+                        f"{rr.tas_kt[0]:.1f} to {rr.tas_kt[1]:.1f}; {rr.shear_per_s[0]:.3f} "
+                        f"to {rr.shear_per_s[1]:.3f}; {rr.alpha_change_deg[0]:.1f} to "
+                        f"{rr.alpha_change_deg[1]:.1f}",
+                        rr.shear_per_s[1],
+                        "; ".join(d for _, d in verdicts),
+                        "by construction" if ok else "differs",
+                        "the ring preset was fitted to these ranges (same criteria as above: "
+                        "5 kt, 0.03 1/s, 2 deg after flipping our alpha sign)",
+                    )
+                )
+    roll0 = on_axis.authority.peak_roll_pct
+    roll1 = offset.authority.peak_roll_pct
+    elev0 = on_axis.authority.peak_elevator_pct
+    ratio_roll = roll1 / PAPER_PEAK_ROLL_PCT
+    comps.append(
+        Comparison(
+            f"{label}: peak roll authority [%]",
+            f"up to {PAPER_PEAK_ROLL_PCT:g} %",
+            f"{roll0:.2g} % on the paper's track; upper envelope over offsets 0-"
+            f"{max(peaks[:, 0]):.0f} m: {roll1:.1f} % (at {worst:.0f} m)",
+            roll1,
+            f"x{ratio_roll:.2f}",
+            "reproduced" if 1 / 1.5 <= ratio_roll <= 1.5 else "differs",
+            "in a vertical plane through the axis of an axisymmetric field (the paper's "
+            "track) every lateral gradient vanishes, so the symmetric airplane at zero bank, "
+            "sideslip and crab feels no rolling moment at all; the paper's cloud-model field "
+            "was not exactly axisymmetric along its path. The envelope is the largest peak over "
+            "the offset scan (its value depends on the scan); criterion: within a factor 1.5",
+        )
+    )
+    ratio_e = elev0 / PAPER_PEAK_ELEVATOR_PCT
+    from studies.allocation import control_set, moment_increments, paper_authority
+
+    table_auth = paper_authority(moment_increments(r0.increments), control_set(None))
+    elev_table = table_auth.peak_elevator_pct
+    comps.append(
+        Comparison(
+            f"{label}: peak elevator authority [%]",
+            f"up to {PAPER_PEAK_ELEVATOR_PCT:g} %",
+            f"{elev0:.1f} % on the paper's track",
+            elev0,
+            f"x{ratio_e:.2f}",
+            "reproduced" if 1 / 1.5 <= ratio_e <= 1.5 else "differs",
+            "criterion: within a factor 1.5; surrogate field, and the elevator power is the "
+            f"lattice's own (elevator geometry [A]); with the reference table's JSBSim "
+            f"elevator power [J] the same path needs {elev_table:.1f} %",
+        )
+    )
+    peak_m = [float(np.abs(r1.increments[:, ROWS.index(n)]).max()) for n in ("C_l", "C_m", "C_n")]
+    order_ok = peak_m[1] > peak_m[0] > peak_m[2]
+    comps.append(
+        Comparison(
+            f"{label}: Fig. 5 ordering (offset track)",
+            "pitching moment most affected, yawing moment least",
+            f"peak |dC_l| {peak_m[0]:.2e}, |dC_m| {peak_m[1]:.2e}, |dC_n| {peak_m[2]:.2e}",
+            peak_m[1],
+            "n/a",
+            "reproduced" if order_ok else "differs",
+            "criterion: |dC_m| > |dC_l| > |dC_n| at the peaks",
+        )
+    )
+    t_peak = offset.allocation.peak_fraction
+    comps.append(
+        Comparison(
+            f"{label}: allocation, smallest uniform travel fraction (offset track)",
+            "not computed (beyond the paper)",
+            f"peak t = {t_peak:.3f}; {offset.allocation.n_infeasible} points beyond full travel",
+            float(t_peak) if math.isfinite(t_peak) else float("nan"),
+            "n/a",
+            "qualitative",
+            "all three moments cancelled together by aileron, spoiler, rudder and elevator "
+            "(CasADi LP); t > 1 would mean no deflection within full travel suffices",
+        )
+    )
+    figs = [
+        ReportFigure(
+            f"{stem}fig4_path",
+            figure_path(r0, preset.field),
+            f"Fig. 4: the 3 deg glide path through the {preset.name} microburst (surrogate "
+            f"field, crossing height {r0.path.crossing_height:.0f} m over the centre).",
+        ),
+        ReportFigure(
+            f"{stem}air_data",
+            figure_air_data(r0),
+            "Air data and body-axis gradients along the paper's path (through the axis).",
+        ),
+        ReportFigure(
+            f"{stem}fig5_moments_axis",
+            figure_increments(r0),
+            "Fig. 5a-c on the paper's track through the axis: the rolling and yawing changes "
+            "vanish to round-off (no lateral gradients in a vertical plane through the axis of "
+            "an axisymmetric field).",
+        ),
+        ReportFigure(
+            f"{stem}fig5_moments_offset",
+            figure_increments(r1),
+            f"Fig. 5a-c on the track offset {worst:.0f} m from the axis (largest roll demand).",
+        ),
+        ReportFigure(
+            f"{stem}fig67_authority",
+            figure_authority(offset.authority, r1),
+            "Figs. 6-7: percent of roll authority (aileron + spoilers + rudder) and of elevator "
+            f"authority, offset track ({worst:.0f} m). Spoiler and rudder powers are "
+            "assumptions [A]/[J], see the control-power data file.",
+        ),
+        ReportFigure(
+            f"{stem}allocation",
+            figure_allocation(offset.allocation, r1),
+            "Beyond the paper: the smallest uniform fraction of every surface's travel that "
+            "cancels dC_l, dC_m and dC_n together (CasADi), offset track.",
+        ),
+        ReportFigure(
+            f"{stem}offset_scan",
+            _offset_figure(peaks, worst),
+            "Peak control authority against the lateral offset of the track (the paper's "
+            "path is at 0); the grey line marks the offset used for Figs. 5-7.",
+        ),
+    ]
+    cols, rows = offset.table()
+    cols0, rows0 = on_axis.table()
+    series = (
+        Series(f"{stem}encounter_axis", cols0, rows0),
+        Series(f"{stem}encounter_offset", cols, rows),
+        Series(f"{stem}offset_scan", ("offset_m", "peak_roll_pct", "peak_elevator_pct"), peaks),
+    )
+    if preset_rows:
+        from aero.wind import PRESETS
+
+        series += (
+            Series(
+                "preset_ranges",
+                (
+                    "preset_index (" + ", ".join(f"{i} {n}" for i, n in enumerate(PRESETS)) + ")",
+                    "tas_min_kt",
+                    "tas_max_kt",
+                    "shear_min_per_s",
+                    "shear_max_per_s",
+                    "alpha_change_min_deg",
+                    "alpha_change_max_deg",
+                ),
+                np.array(preset_rows),
+            ),
+        )
+    return StudyOutput(
+        title=f"{label} (Figs. 4-7)",
+        text=(
+            f"Configuration {aircraft}; preset {preset.name}: {preset.description} "
+            f"Path: 3 deg glide slope, 140 kt ground speed, zero Euler angles, "
+            f"{r0.n_points} points. Coefficients from the lattice at the still-air "
+            f"alpha {math.degrees(r0.alpha0):.1f} deg, applied through alpha C + D."
+        ),
+        figures=tuple(figs),
+        series=series,
+        comparisons=tuple(comps),
+        notes=_control_notes(offset.authority.controls) + _preset_notes(preset),
+        inputs={
+            "aircraft": aircraft,
+            "preset": preset.name,
+            "crossing_height_m": r0.path.crossing_height,
+            "offset_m": worst,
+            "spacing_m": r0.path.spacing,
+        },
+    )
+
+
+def study_encounter(options: ReportOptions, shared: dict) -> StudyOutput:
+    """Figs. 4-7 for the chosen configuration (default: wing + stabilizer, the paper's)."""
+    return _encounter_output(options, shared, options.aircraft, "Microburst encounter", "")
+
+
+def study_encounter_fin(options: ReportOptions, shared: dict) -> StudyOutput:
+    """Beyond the paper: the same encounter with the vertical fin (twin-jet-fin)."""
+    return _encounter_output(
+        options, shared, "twin-jet-fin", "Encounter with the fin (beyond the paper)", "fin_"
+    )

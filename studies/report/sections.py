@@ -1,0 +1,25 @@
+"""The sections of the report: its studies in pipeline order: coefficients -> encounter -> lateral.
+
+Each study is a function ``study(options, shared) -> StudyOutput`` (one module per study in
+this package) that computes with the public API of ``aero``, ``lateral`` and ``studies`` and
+states its comparisons with the paper. The paper's numbers are quoted as the paper prints them
+(READING-NOTES section 8); every "this project" number and every verdict is computed from the
+run. A verdict is "reproduced" when a stated criterion holds, "differs" (with the reason) when
+it does not, and "qualitative" when the paper gives no number to compare with.
+
+``shared`` carries results between studies (the lattice coefficients are computed once).
+"""
+
+from __future__ import annotations
+
+from studies.report.coefficients import study_coefficients, study_lifting_line
+from studies.report.encounter import study_encounter, study_encounter_fin
+from studies.report.lateral import study_lateral
+
+STUDIES = (
+    ("coefficients", study_coefficients),
+    ("lifting_line", study_lifting_line),
+    ("encounter", study_encounter),
+    ("encounter_fin", study_encounter_fin),
+    ("lateral", study_lateral),
+)
