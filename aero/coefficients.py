@@ -92,6 +92,9 @@ class AeroCoefficients:
     totals : (6,) array
         The coefficients themselves at the condition (uniform flow, zero rates).
     n_panels : int
+    deflections : (n_controls,) array [rad] or None
+        Control variables (order of ``control_names``) of the state at which everything
+        above was computed; None means all zero.
     """
 
     alpha: float
@@ -108,6 +111,7 @@ class AeroCoefficients:
     control_names: tuple[str, ...]
     totals: np.ndarray
     n_panels: int
+    deflections: np.ndarray | None = None
 
     def __post_init__(self):
         for name in ("alpha", "beta", "mach"):
@@ -123,6 +127,8 @@ class AeroCoefficients:
         object.__setattr__(self, "control_names", names)
         object.__setattr__(self, "controls", _frozen(self.controls, (6, len(names)), "controls"))
         object.__setattr__(self, "totals", _frozen(self.totals, (6,), "totals"))
+        defl = np.zeros(len(names)) if self.deflections is None else self.deflections
+        object.__setattr__(self, "deflections", _frozen(defl, (len(names),), "deflections"))
 
     def shear_at(self, alpha) -> np.ndarray:
         """Shear coefficients of the linear model at ``alpha`` [rad], shape (..., 6, 9)."""

@@ -300,6 +300,35 @@ class Lattice:
             n = c * n + s * np.cross(h, n) + (1.0 - c) * h * np.sum(h * n, axis=1)[:, None]
         return n
 
+    def deflected_normal_derivatives(self, deflections: np.ndarray) -> np.ndarray:
+        """(n_controls, n, 3) array [1/rad]: dn/d(control k) at ``deflections`` [rad].
+
+        The derivative of :meth:`deflected_normals`: with n_k = R_k(gain_k delta_k) n_(k-1)
+        (hinges fixed, rotations in control order), dn/d delta_k = R_K ... R_(k+1)
+        (gain_k hinge_k x n_k). At zero deflection this is :attr:`normal_derivatives`.
+        """
+        d = np.asarray(deflections, dtype=np.float64).reshape(self.n_controls)
+        if not np.any(d):
+            return self.normal_derivatives
+        rotations = []  # (k, c, s, h) of each control that rotates some normal
+        n = np.array(self.normals)
+        out = np.empty((self.n_controls, self.n_panels, 3))
+        for k in range(self.n_controls):
+            h = self.control_hinges[k]
+            angle = self.control_gains[k] * d[k]
+            if np.any(angle):
+                c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+                n = c * n + s * np.cross(h, n) + (1.0 - c) * h * np.sum(h * n, axis=1)[:, None]
+                rotations.append((k, c, s, h))
+            out[k] = self.control_gains[k][:, None] * np.cross(h, n)
+        for k in range(self.n_controls):
+            v = out[k]
+            for j, c, s, h in rotations:
+                if j > k:
+                    v = c * v + s * np.cross(h, v) + (1.0 - c) * h * np.sum(h * v, axis=1)[:, None]
+            out[k] = v
+        return out
+
 
 def _surface_nodes(surface: Surface, n_span, space_override) -> list[np.ndarray]:
     """Spanwise node fractions of each section interval of ``surface``."""

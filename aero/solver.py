@@ -248,10 +248,16 @@ def influence_matrix(
     return A, B
 
 
-def control_rows(lattice: Lattice) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
-    """Per control: (indices of the panels it deflects, their dn/d(control) (m, 3) [1/rad]),
-    the ``flap_rows`` argument of :func:`influence_matrix`."""
-    dn = lattice.normal_derivatives
+def control_rows(
+    lattice: Lattice, deflections: np.ndarray | None = None
+) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    """Per control: (indices of the panels it deflects, their dn/d(control) (m, 3) [1/rad]
+    at ``deflections`` (n_controls,) [rad], zero if None), the ``flap_rows`` argument of
+    :func:`influence_matrix`."""
+    if deflections is None:
+        dn = lattice.normal_derivatives
+    else:
+        dn = lattice.deflected_normal_derivatives(deflections)
     out = []
     for k in range(lattice.n_controls):
         rows = np.nonzero(lattice.control_gains[k])[0]
@@ -574,11 +580,13 @@ class _LinearLattice:
     onset_mid: np.ndarray  # (n, 15, 3)
 
 
-def _linearise(lattice: Lattice, mach: float) -> _LinearLattice:
+def _linearise(lattice: Lattice, mach: float, deflections: np.ndarray) -> _LinearLattice:
+    """Unit solutions of ``lattice`` at control variables ``deflections`` (n_controls,) [rad]:
+    the normals and their control derivatives are those of the deflected state."""
     n = lattice.n_panels
     nc = lattice.n_controls
-    normals = lattice.normals
-    flap = control_rows(lattice)
+    normals = lattice.deflected_normals(deflections)
+    flap = control_rows(lattice, deflections)
     A, B = influence_matrix(lattice, normals, mach=mach, flap_rows=flap)
     # A is C-contiguous: its transpose is Fortran-ordered, so LAPACK factors it in place
     # (no n x n copy); A x = b is then solved as (A^T)^T x = b (trans=1).
@@ -665,6 +673,7 @@ def compute_coefficients(
     n_chord: int | None = None,
     n_span: int | None = None,
     spacing: str | None = None,
+    deflections: Mapping[str, float] | None = None,
 ) -> AeroCoefficients:
     """Aerodynamic and wind-shear coefficients of ``aircraft`` (Vicroy 1989, Eqs. 8-11).
 
@@ -673,6 +682,11 @@ def compute_coefficients(
     aircraft : Aircraft
     alpha, beta : float [rad]
         Condition of ``shear``, ``rates``, ``alpha_beta``, ``controls`` and ``totals``.
+    deflections : mapping {control name: rad} or None
+        Control variables of the state at which *every* output is taken (shear matrix and
+        its fit, rates, alpha/beta and control derivatives, totals), as :func:`solve`
+        deflects them (each rotates its panels' normals by gain * delta about the hinge).
+        None or an empty mapping: all controls at zero.
     mach : float or None
         Prandtl-Glauert Mach number (None: ``aircraft.mach``).
     alpha_fit_deg : (float, float) [deg]
@@ -692,7 +706,8 @@ def compute_coefficients(
     Raises
     ------
     FlowConditionError
-        NaN inputs, |beta| >= 90 deg, mach outside [0, 1), a bad fitting range.
+        NaN inputs, |beta| >= 90 deg, mach outside [0, 1), a bad fitting range, an
+        unknown control name in ``deflections``.
 
     Warns
     -----
@@ -736,8 +751,9 @@ def compute_coefficients(
     _warn_alpha(math.radians(hi), "alpha_fit_deg high end")
 
     lattice = build_lattice(aircraft, n_chord=n_chord, n_span=n_span, spacing=spacing)
+    defl = _deflection_vector(lattice, deflections)
     ref = lattice.reference
-    lin = _linearise(lattice, mach)
+    lin = _linearise(lattice, mach, defl)
     der = _derivatives(lin, alpha, beta, full=True)
     q = 0.5
     totals = _coefficient_rows(der.F, der.moment, alpha, beta, ref, q)
@@ -780,6 +796,7 @@ def compute_coefficients(
         control_names=lattice.control_names,
         totals=totals,
         n_panels=lattice.n_panels,
+        deflections=defl,
     )
 
 
