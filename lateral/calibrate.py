@@ -117,6 +117,25 @@ def baseline_roots(eigenvalues: np.ndarray) -> np.ndarray:
 INERTIA_NAMES: tuple[str, ...] = ("I_xx", "I_zz")
 
 
+def _baseline_roots_batch(eig: np.ndarray) -> np.ndarray:
+    """:func:`baseline_roots` of each row of ``eig`` (k, 5) at once; raises like it."""
+    k = eig.shape[0]
+    keep = np.ones(eig.shape, dtype=bool)
+    keep[np.arange(k), np.argmin(np.abs(eig), axis=1)] = False
+    rest = eig[keep].reshape(k, 4)
+    tol = 1e-9 * np.maximum(1.0, np.max(np.abs(rest), axis=1, keepdims=True))
+    cplx = np.abs(rest.imag) > tol
+    if np.any(cplx.sum(axis=1) != 2):
+        bad = rest[np.argmax(cplx.sum(axis=1) != 2)]
+        raise LateralModelError(
+            f"expected one oscillatory pair and two real roots besides heading, got {bad}"
+        )
+    order = np.argsort(np.where(cplx, -rest.imag, np.inf), axis=1)  # Im > 0 member first
+    dr = np.take_along_axis(rest, order[:, :1], axis=1)[:, 0]
+    real = np.sort(np.where(cplx, np.inf, rest.real), axis=1)[:, :2]
+    return np.column_stack([dr.real, dr.imag, real[:, 0], real[:, 1]])
+
+
 def _apply(base: DerivativeSet, freed, x) -> DerivativeSet:
     changes = {
         n: getattr(base, n) * math.exp(xi)
@@ -136,28 +155,74 @@ def _apply_mass(mass: MassData, freed, x) -> MassData:
 
 
 def _state_matrix(airplane: AirplaneData, base, freed, x) -> np.ndarray:
-    """A of the uniform-flow model (arrays only: no python-control object per call)."""
+    """A of the uniform-flow model (stability axes) through the data classes."""
     mass = _apply_mass(airplane.mass, freed, x)
     derivs = _apply(base, freed, x)
     return _matrices(mass, airplane.condition, airplane.geometry, derivs, "stability", None)[0]
 
 
+def _state_matrices(airplane: AirplaneData, base, freed, X) -> np.ndarray:
+    """(k, 5, 5) uniform-flow A (stability axes) for k rows of log changes ``X`` (k, n):
+    the equations of :func:`lateral.model._matrices` on arrays, without a data object or a
+    python-control system per evaluation (checked against it in the tests)."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    k = X.shape[0]
+    c = airplane.condition
+    V, g, m = c.V, c.g, airplane.mass.mass
+    qs = c.q * airplane.geometry.S
+    qsb = qs * airplane.geometry.b
+    rate = airplane.geometry.b / (2.0 * V)
+    names = DERIVATIVE_NAMES + INERTIA_NAMES
+    vals = np.array(
+        [getattr(base, n) for n in DERIVATIVE_NAMES] + [airplane.mass.I_xx, airplane.mass.I_zz]
+    )
+    vals = np.broadcast_to(vals, (k, vals.size)).copy()
+    for j, n in enumerate(freed):
+        vals[:, names.index(n)] *= np.exp(X[:, j])
+    d = dict(zip(names, vals.T, strict=True))
+    # body inertias -> stability axes at alpha0 (x-z block of R J R^T)
+    ca, sa = math.cos(c.alpha0), math.sin(c.alpha0)
+    ixx_b, izz_b, ixz_b = d["I_xx"], d["I_zz"], airplane.mass.I_xz
+    ixx = ca * ca * ixx_b + sa * sa * izz_b - 2.0 * ca * sa * ixz_b
+    izz = sa * sa * ixx_b + ca * ca * izz_b + 2.0 * ca * sa * ixz_b
+    ixz = (ca * ca - sa * sa) * ixz_b + ca * sa * (ixx_b - izz_b)
+    delta = ixx * izz - ixz**2
+    A = np.zeros((k, 5, 5))
+    A[:, 0, 0] = d["C_Y_beta"] / V * qs / m
+    A[:, 0, 1] = d["C_Y_p"] * rate * qs / m
+    A[:, 0, 2] = d["C_Y_r"] * rate * qs / m - V
+    A[:, 0, 3] = g
+    for col, (lname, nname, f) in enumerate(
+        (("C_l_beta", "C_n_beta", 1.0 / V), ("C_l_p", "C_n_p", rate), ("C_l_r", "C_n_r", rate))
+    ):
+        roll, N = d[lname] * f * qsb, d[nname] * f * qsb
+        A[:, 1, col] = (izz * roll + ixz * N) / delta
+        A[:, 2, col] = (ixz * roll + ixx * N) / delta
+    A[:, 3, 1] = 1.0
+    A[:, 4, 2] = 1.0
+    return A
+
+
 def _solve(airplane: AirplaneData, base, freed, target, *, tol=1e-12, max_iter=50):
+    n = len(freed)
+    h = 1e-6
+    steps = np.vstack([np.zeros(n), h * np.eye(n), -h * np.eye(n)])
+
+    def F_and_jacobian(x):
+        # the point and its 2n central-difference neighbours: one batched eigvals call
+        eig = np.linalg.eigvals(_state_matrices(airplane, base, freed, x + steps))
+        roots = _baseline_roots_batch(eig) - target
+        return roots[0], (roots[1 : n + 1] - roots[n + 1 :]).T / (2 * h)
+
     def F(x):
-        return baseline_roots(np.linalg.eigvals(_state_matrix(airplane, base, freed, x))) - target
+        return F_and_jacobian(x)[0]
 
     x = np.zeros(len(freed))
     scale = np.abs(target)
-    h = 1e-6
     for _ in range(max_iter):
-        f = F(x)
+        f, jac = F_and_jacobian(x)
         if np.all(np.abs(f) <= tol * scale):
             return x, f
-        jac = np.empty((len(target), len(freed)))
-        for j in range(len(freed)):
-            e = np.zeros(len(freed))
-            e[j] = h
-            jac[:, j] = (F(x + e) - F(x - e)) / (2 * h)
         # minimum-norm Gauss-Newton: x_new = argmin |x| s.t. f + jac (x_new - x) = 0
         x_new = np.linalg.lstsq(jac, jac @ x - f, rcond=None)[0]
         step = x_new - x

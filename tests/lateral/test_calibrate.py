@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -101,3 +103,36 @@ def test_bad_free_names_are_refused():
         calibrate(free=("C_Y_p", "C_l_p", "C_n_r", "C_n_beta"))
     with pytest.raises(LateralModelError, match="derivative base set"):
         calibrate(base="no-such-set")
+
+
+def test_batched_state_matrices_equal_the_model_builder():
+    """The array path of the calibration against lateral.model's builder (through the data
+    classes and the inertia rotation), with derivatives and both inertias changed.
+    Tolerance 1e-12 of the largest entry: the same formulas in another order of round-off."""
+    from lateral.calibrate import _state_matrices
+    from lateral.model import build_model
+
+    data = load_airplane()
+    base = data.base("roskam-j")
+    freed = ("C_l_p", "I_xx", "C_n_r", "I_zz")
+    X = np.array([[0.1, -0.2, 0.3, 0.05], [-0.4, 0.3, 0.0, -0.2]])
+    got = _state_matrices(data, base, freed, X)
+    for x, A in zip(X, got, strict=True):
+        mass = replace(
+            data.mass, I_xx=data.mass.I_xx * np.exp(x[1]), I_zz=data.mass.I_zz * np.exp(x[3])
+        )
+        derivs = replace(base, C_l_p=base.C_l_p * np.exp(x[0]), C_n_r=base.C_n_r * np.exp(x[2]))
+        want = build_model(mass, data.condition, data.geometry, derivs).A
+        assert np.abs(A - want).max() <= 1e-12 * np.abs(want).max()
+
+
+def test_calibration_can_free_inertias_instead_of_rates():
+    """The consistent model's choice: sideslip derivatives and inertias; the rates stay."""
+    data = load_airplane()
+    base = data.base("roskam-j")
+    cal = calibrate(data, base=base, pool=("C_Y_beta", "C_l_beta", "C_n_beta", "I_xx", "I_zz"))
+    for name in ("C_l_p", "C_l_r", "C_n_p", "C_n_r"):
+        assert getattr(cal.result, name) == getattr(base, name)  # untouched, exactly
+    assert np.abs(cal.residuals).max() <= 1e-10  # the solver's convergence bound [1/s]
+    with pytest.raises(LateralModelError, match="cannot free 'I_yy'"):
+        calibrate(data, base=base, free=("I_yy", "C_l_p", "C_n_r", "C_l_beta"))
