@@ -1,0 +1,74 @@
+"""Frozen-path eigen-analysis against the one-gradient sweep, closed forms and limits."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from aero.coefficients import Reference
+from aero.errors import LateralModelError
+from lateral.calibrate import default_model
+from lateral.pathmodes import gradient_time, path_modes
+from lateral.shear import twin_jet_lifting_line
+from lateral.sweep import direction_tensor, sweep_gradient
+
+MODEL = default_model()
+REF = Reference(S=MODEL.geometry.S, b=MODEL.geometry.b, c=MODEL.geometry.cbar)
+COEFFS = twin_jet_lifting_line(REF, MODEL.condition.alpha0)
+
+
+@pytest.mark.parametrize("terms", ["paper", "aero", "full"])
+def test_path_of_one_gradient_equals_the_sweep(terms):
+    """A 'path' whose tensor is k D equals sweep_gradient at those k (same model, same
+    closure, independent code path through the sweep's mode tracking). Eigenvalues as
+    sets, 1e-12 of their size: the same matrices, another ordering."""
+    k = np.linspace(-0.3, 0.3, 13)
+    D = direction_tensor("W_Z", "2d")
+    pm = path_modes(MODEL, COEFFS, k[:, None, None] * D, np.arange(13.0), terms=terms)
+    sw = sweep_gradient(MODEL, COEFFS, values=k, gradient="W_Z", closure="2d", terms=terms)
+    for a, b in zip(pm.eigenvalues, sw.eigenvalues, strict=True):
+        assert np.abs(np.sort_complex(a) - np.sort_complex(b)).max() <= 1e-12 * np.abs(b).max()
+
+
+def test_zero_gradient_gives_the_baseline_exactly():
+    pm = path_modes(MODEL, COEFFS, np.zeros((4, 3, 3)), np.arange(4.0))
+    assert np.all(pm.dutch_roll_damping_change == 0.0)
+    assert np.all(pm.roll_root_change == 0.0)
+    assert np.all(pm.slow_structure == 0)  # spiral + heading, no coupling
+
+
+def test_gradient_time_of_an_exponential_is_its_e_folding_time():
+    """|G| / |dG/dt| = tau for G = G0 exp(t / tau); second-order differences on a 0.01-s
+    grid: relative error (dt/tau)^2 / 6 ~ 2e-6 inside, first order at the two ends."""
+    t = np.linspace(0.0, 10.0, 1001)
+    G = np.exp(t / 7.0)[:, None, None] * np.eye(3)
+    tg = gradient_time(G, t)
+    assert np.allclose(tg[1:-1], 7.0, rtol=1e-5)
+
+
+def test_residence_time_and_validity():
+    """A top-hat gradient 20 s long: residence 20 s (to one grid step of 0.5 s); inside
+    the hat the gradient is constant (gradient time inf), so every mode counts as valid
+    there; at its edges the gradient time is ~0, so none does."""
+    t = np.arange(0.0, 60.0, 0.5)
+    G = np.zeros((t.size, 3, 3))
+    G[(t >= 20) & (t < 40), 2, 2] = 0.1
+    pm = path_modes(MODEL, COEFFS, G, t, terms="paper")
+    assert math.isclose(pm.residence_time, 20.0, abs_tol=0.5)
+    inside = (t > 21) & (t < 39)
+    assert np.all(pm.frozen_valid[inside])
+    edge = np.argmax(t >= 20)
+    assert not np.any(pm.frozen_valid[edge])
+
+
+def test_bad_input():
+    with pytest.raises(LateralModelError, match="increasing"):
+        path_modes(MODEL, COEFFS, np.zeros((3, 3, 3)), [0.0, 0.0, 1.0])
+    with pytest.raises(LateralModelError, match="finite"):
+        path_modes(MODEL, COEFFS, np.full((2, 3, 3), np.nan), [0.0, 1.0])
+    with pytest.raises(LateralModelError, match="terms must be one of"):
+        path_modes(MODEL, COEFFS, np.zeros((2, 3, 3)), [0.0, 1.0], terms="most")
+    with pytest.raises(LateralModelError, match="need a term set"):
+        path_modes(MODEL, COEFFS, np.zeros((2, 3, 3)), [0.0, 1.0], terms="none")
