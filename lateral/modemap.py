@@ -88,6 +88,7 @@ class ModeMap:
     zero_line: np.ndarray | None
     jw_curve: np.ndarray | None
     double_root_curve: np.ndarray | None
+    coupled: np.ndarray | None = None
 
 
 def _solve_curve(rows_a, rows_b, rhs_a, rhs_b, box):
@@ -190,6 +191,7 @@ def mode_map(
     slow_osc = np.any(slow & (np.abs(lam.imag) > IMAG_TOL), axis=-1)
     slow_unst = np.any(slow & (lam.real > UNSTABLE_TOL), axis=-1)
     structure = 2 * slow_osc.astype(int) + slow_unst.astype(int)
+    coupled = np.any(res.codes == SPIRAL_YAW, axis=-1)
     zero_line = jw = dbl = None
     if terms == "paper":
         A_0 = shear_state_matrices(model, coefficients, G_0, **kw)
@@ -204,7 +206,7 @@ def mode_map(
         _, n_y = _loop_polynomials(A_0, b, c_y)
         box = ((xs.min(), xs.max()), (ys.min(), ys.max()))
         zero_line, jw, dbl = boundaries(den, n_x, n_y, box)
-    for arr in (xs, ys, structure, res.unstable, res.oscillatory_pairs, res.levels):
+    for arr in (xs, ys, structure, res.unstable, res.oscillatory_pairs, res.levels, coupled):
         arr.setflags(write=False)
     for arr in (zero_line, jw, dbl):
         if arr is not None:
@@ -223,4 +225,56 @@ def mode_map(
         zero_line=zero_line,
         jw_curve=jw,
         double_root_curve=dbl,
+        coupled=coupled,
+    )
+
+
+@dataclass(frozen=True)
+class SlowModeClaims:
+    """Where in a mode map each of the paper's four Fig. 10 cases occurs.
+
+    Attributes
+    ----------
+    terms : str
+    counts : (4,) int, coupled (spiral-yaw) grid points of each :data:`STRUCTURES` case
+    examples : (4, 2) [1/s], the (x, y) grid point of each case nearest to the origin
+        (NaN if it does not occur)
+    spiral_divergence : int, uncoupled points with an unstable spiral (the ordinary
+        spiral divergence, not counted above)
+    n_points : int
+    """
+
+    terms: str
+    counts: np.ndarray
+    examples: np.ndarray
+    spiral_divergence: int
+    n_points: int
+
+    def occurs(self, case: str) -> bool:
+        """Whether the case (one of :data:`STRUCTURES`) occurs as a spiral-yaw mode."""
+        return bool(self.counts[STRUCTURES.index(case)] > 0)
+
+
+def slow_mode_claims(mm: ModeMap) -> SlowModeClaims:
+    """The four cases of the paper's statement on Fig. 10 ("aperiodic or oscillatory,
+    stable or unstable") located in a mode map, separated from the uncoupled spiral."""
+    X, Y = np.meshgrid(mm.x, mm.y)
+    r2 = X**2 + Y**2
+    counts = np.zeros(4, dtype=int)
+    examples = np.full((4, 2), np.nan)
+    for k in range(4):
+        sel = mm.coupled & (mm.structure == k)
+        counts[k] = int(sel.sum())
+        if counts[k]:
+            i = np.argmin(np.where(sel, r2, np.inf))
+            examples[k] = X.flat[i], Y.flat[i]
+    divergence = int(np.sum(~mm.coupled & (mm.unstable > 0) & (mm.structure % 2 == 1)))
+    for arr in (counts, examples):
+        arr.setflags(write=False)
+    return SlowModeClaims(
+        terms=mm.terms,
+        counts=counts,
+        examples=examples,
+        spiral_divergence=divergence,
+        n_points=int(mm.structure.size),
     )

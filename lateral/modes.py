@@ -23,7 +23,11 @@ Phase Category C (approach). Limits recalled from the specification [R], not re-
 * Spiral stability, para. 3.3.1.3, Table VIII: minimum time to double amplitude 20 s
   (Level 1), 8 s (Level 2), 4 s (Level 3), Cat. C; a stable spiral is Level 1.
 * Coupled roll-spiral oscillation, para. 3.3.1.4 (applied here to an oscillatory
-  spiral-yaw pair): zeta omega_n >= 0.5, 0.3, 0.15 1/s for Levels 1, 2, 3 [R].
+  spiral-yaw pair): zeta omega_n >= 0.5, 0.3, 0.15 1/s for Levels 1, 2, 3 [R]. The
+  criterion is written for a roll-spiral oscillation the pilot flies through (a "lateral
+  phugoid" of seconds to tens of seconds); it is not meant for a shear-induced heading
+  oscillation of minutes. It is applied only when the pair's period is at most
+  :data:`ROLL_SPIRAL_MAX_PERIOD` [A]; a slower pair gets 0 (n/a), not "Level 4".
 
 Level 4 means "worse than Level 3"; 0 means the requirement does not apply (mode absent).
 """
@@ -45,6 +49,9 @@ UNSTABLE_TOL = 1e-9
 #: frame rotation of an exactly zero yaw stiffness).
 COUPLING_TOL = 1e-12
 HQ_CRITERIA: tuple[str, ...] = ("dutch_roll", "roll", "spiral", "spiral_yaw")
+#: Longest period [s] of an oscillatory spiral-yaw pair to which the roll-spiral
+#: oscillation criterion is applied [A]: a minute; slower pairs are guidance, not handling.
+ROLL_SPIRAL_MAX_PERIOD = 60.0
 
 
 def eig_batch(A) -> tuple[np.ndarray, np.ndarray]:
@@ -206,12 +213,17 @@ def hq_levels(eigenvalues, codes, eigenvectors, V: float) -> np.ndarray:
     sy = codes == SPIRAL_YAW
     osc = sy & (lam.imag > IMAG_TOL)
     has_osc = np.any(osc, axis=-1)
-    zw = np.take_along_axis(-lam.real, np.argmax(osc, axis=-1)[..., None], -1)[..., 0]
+    i_osc = np.argmax(osc, axis=-1)[..., None]
+    zw = np.take_along_axis(-lam.real, i_osc, -1)[..., 0]
+    w_osc = np.abs(np.take_along_axis(lam.imag, i_osc, -1)[..., 0])
+    applies = has_osc & (w_osc * ROLL_SPIRAL_MAX_PERIOD >= 2.0 * math.pi)
     # aperiodic spiral-yaw: the time-to-double rule on its largest real part
     re_max = np.max(np.where(sy, lam.real, -np.inf), axis=-1)
     ap_level = spiral_level(np.where(np.isfinite(re_max), re_max, -1.0))
     out[..., 3] = np.where(
-        has_osc, roll_spiral_level(zw), np.where(np.any(sy, axis=-1), ap_level, 0)
+        applies,
+        roll_spiral_level(zw),
+        np.where(has_osc, 0, np.where(np.any(sy, axis=-1), ap_level, 0)),
     )
     return out
 

@@ -122,3 +122,34 @@ def test_levels_at_every_map_point_match_a_single_analysis():
     G = AX[i] * direction_tensor("W_Z") + AX[j] * direction_tensor("W_X")
     one = analyse(shear_state_matrices(MODEL, COEFFS, G), MODEL.condition.V)
     np.testing.assert_array_equal(MAP.levels[j, i], one.levels)
+
+
+@pytest.mark.parametrize("terms", ["paper", "aero", "full"])
+def test_each_fig10_case_occurs_and_is_what_it_says(terms):
+    """The paper's Fig. 10 statement, case by case: the spiral-yaw pair is aperiodic or
+    oscillatory, stable or unstable, in the dW/dZ (2-D closure) x dW/dX plane. Each case's
+    example point is re-checked with the textbook model built from ShearTerms (no mode
+    names): the two slowest roots are a complex pair or two reals, with the sign claimed.
+    With dW/dZ alone (dW/dX = 0, closure none) the slow roots stay uncoupled."""
+    from lateral.model import build_model
+    from lateral.modemap import STRUCTURES, slow_mode_claims
+    from lateral.shear import shear_stiffness
+
+    mm = mode_map(MODEL, COEFFS, x=AX, y=AX, closure="2d", terms=terms)
+    claims = slow_mode_claims(mm)
+    for k, case in enumerate(STRUCTURES):
+        assert claims.occurs(case), case
+        kx, ky = claims.examples[k]
+        G = kx * direction_tensor("W_Z", "2d") + ky * direction_tensor("W_X")
+        st = shear_stiffness(COEFFS, G, V=MODEL.condition.V, alpha=MODEL.condition.alpha0)
+        shear = st.terms("stability", MODEL.condition.alpha0, terms=terms)
+        A = build_model(
+            MODEL.mass, MODEL.condition, MODEL.geometry, MODEL.derivatives, shear=shear
+        ).A
+        lam = np.linalg.eigvals(A)
+        slow = lam[np.argsort(np.abs(lam))[:2]]
+        oscillatory = bool(np.abs(slow.imag).max() > 1e-7)  # IMAG_TOL of lateral.modes
+        unstable = bool(slow.real.max() > 1e-9)  # UNSTABLE_TOL of lateral.modes
+        assert (oscillatory, unstable) == (k >= 2, k % 2 == 1), case
+    only_wz = mode_map(MODEL, COEFFS, x=AX, y=AX[30:32], closure="none", terms="paper")
+    assert not np.any(only_wz.coupled[0])  # dW/dX = 0 row: no spiral-yaw coupling

@@ -193,3 +193,19 @@ def test_dutch_roll_phi_beta_raises_the_minimum():
     assert int(dutch_roll_level(0.2, 1.0, phi_beta=40.0)) == 3
     assert int(dutch_roll_level(0.25, 1.0, phi_beta=40.0)) == 2
     assert int(dutch_roll_level(0.39, 1.0, phi_beta=40.0)) == 1
+
+
+def test_roll_spiral_criterion_only_for_pairs_of_a_minute_or_faster():
+    """MIL-F-8785C 3.3.1.4 is for a roll-spiral oscillation the pilot flies through; a
+    shear-induced heading oscillation of minutes gets n/a (0), not Level 4. Constructed
+    roots: the same unstable pair (zeta omega_n = -0.001 1/s) at 20-s and 230-s periods."""
+    from lateral.modes import DUTCH_ROLL, ROLL, SPIRAL_YAW, hq_levels
+
+    codes = np.array([DUTCH_ROLL, DUTCH_ROLL, ROLL, SPIRAL_YAW, SPIRAL_YAW])
+    vec = np.eye(5, dtype=complex)
+    out = []
+    for period in (20.0, 230.0):
+        w = 2 * np.pi / period
+        lam = np.array([-0.08 + 1.1j, -0.08 - 1.1j, -2.0, 0.001 + 1j * w, 0.001 - 1j * w])
+        out.append(int(hq_levels(lam, codes, vec, 64.0)[3]))
+    assert out == [4, 0]
