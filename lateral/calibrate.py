@@ -28,6 +28,8 @@ from lateral.model import (
     AirplaneData,
     DerivativeSet,
     LateralModel,
+    MassData,
+    _matrices,
     build_model,
     load_airplane,
 )
@@ -72,6 +74,7 @@ class CalibrationResult:
     eigenvalues : (5,) complex array [1/s], of the calibrated model (sorted)
     candidates : tuple of (freed, norm of log change or nan if it failed), every subset tried
     label : str
+    mass : MassData, the mass data of the calibrated model (changed if an inertia was freed)
     """
 
     base: DerivativeSet
@@ -85,6 +88,7 @@ class CalibrationResult:
     eigenvalues: np.ndarray
     candidates: tuple
     label: str = CALIBRATED_LABEL
+    mass: MassData | None = None
 
 
 def baseline_roots(eigenvalues: np.ndarray) -> np.ndarray:
@@ -109,30 +113,116 @@ def baseline_roots(eigenvalues: np.ndarray) -> np.ndarray:
     return np.array([dr.real, dr.imag, real[0], real[1]])
 
 
+#: Mass-data entries that a calibration may free besides the derivatives.
+INERTIA_NAMES: tuple[str, ...] = ("I_xx", "I_zz")
+
+
+def _baseline_roots_batch(eig: np.ndarray) -> np.ndarray:
+    """:func:`baseline_roots` of each row of ``eig`` (k, 5) at once; raises like it."""
+    k = eig.shape[0]
+    keep = np.ones(eig.shape, dtype=bool)
+    keep[np.arange(k), np.argmin(np.abs(eig), axis=1)] = False
+    rest = eig[keep].reshape(k, 4)
+    tol = 1e-9 * np.maximum(1.0, np.max(np.abs(rest), axis=1, keepdims=True))
+    cplx = np.abs(rest.imag) > tol
+    if np.any(cplx.sum(axis=1) != 2):
+        bad = rest[np.argmax(cplx.sum(axis=1) != 2)]
+        raise LateralModelError(
+            f"expected one oscillatory pair and two real roots besides heading, got {bad}"
+        )
+    order = np.argsort(np.where(cplx, -rest.imag, np.inf), axis=1)  # Im > 0 member first
+    dr = np.take_along_axis(rest, order[:, :1], axis=1)[:, 0]
+    real = np.sort(np.where(cplx, np.inf, rest.real), axis=1)[:, :2]
+    return np.column_stack([dr.real, dr.imag, real[:, 0], real[:, 1]])
+
+
 def _apply(base: DerivativeSet, freed, x) -> DerivativeSet:
-    changes = {n: getattr(base, n) * math.exp(xi) for n, xi in zip(freed, x, strict=True)}
+    changes = {
+        n: getattr(base, n) * math.exp(xi)
+        for n, xi in zip(freed, x, strict=True)
+        if n not in INERTIA_NAMES
+    }
     return replace(base, name=f"{base.name}-calibrated", **changes)
 
 
+def _apply_mass(mass: MassData, freed, x) -> MassData:
+    changes = {
+        n: getattr(mass, n) * math.exp(xi)
+        for n, xi in zip(freed, x, strict=True)
+        if n in INERTIA_NAMES
+    }
+    return replace(mass, **changes) if changes else mass
+
+
+def _state_matrix(airplane: AirplaneData, base, freed, x) -> np.ndarray:
+    """A of the uniform-flow model (stability axes) through the data classes."""
+    mass = _apply_mass(airplane.mass, freed, x)
+    derivs = _apply(base, freed, x)
+    return _matrices(mass, airplane.condition, airplane.geometry, derivs, "stability", None)[0]
+
+
+def _state_matrices(airplane: AirplaneData, base, freed, X) -> np.ndarray:
+    """(k, 5, 5) uniform-flow A (stability axes) for k rows of log changes ``X`` (k, n):
+    the equations of :func:`lateral.model._matrices` on arrays, without a data object or a
+    python-control system per evaluation (checked against it in the tests)."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    k = X.shape[0]
+    c = airplane.condition
+    V, g, m = c.V, c.g, airplane.mass.mass
+    qs = c.q * airplane.geometry.S
+    qsb = qs * airplane.geometry.b
+    rate = airplane.geometry.b / (2.0 * V)
+    names = DERIVATIVE_NAMES + INERTIA_NAMES
+    vals = np.array(
+        [getattr(base, n) for n in DERIVATIVE_NAMES] + [airplane.mass.I_xx, airplane.mass.I_zz]
+    )
+    vals = np.broadcast_to(vals, (k, vals.size)).copy()
+    for j, n in enumerate(freed):
+        vals[:, names.index(n)] *= np.exp(X[:, j])
+    d = dict(zip(names, vals.T, strict=True))
+    # body inertias -> stability axes at alpha0 (x-z block of R J R^T)
+    ca, sa = math.cos(c.alpha0), math.sin(c.alpha0)
+    ixx_b, izz_b, ixz_b = d["I_xx"], d["I_zz"], airplane.mass.I_xz
+    ixx = ca * ca * ixx_b + sa * sa * izz_b - 2.0 * ca * sa * ixz_b
+    izz = sa * sa * ixx_b + ca * ca * izz_b + 2.0 * ca * sa * ixz_b
+    ixz = (ca * ca - sa * sa) * ixz_b + ca * sa * (ixx_b - izz_b)
+    delta = ixx * izz - ixz**2
+    A = np.zeros((k, 5, 5))
+    A[:, 0, 0] = d["C_Y_beta"] / V * qs / m
+    A[:, 0, 1] = d["C_Y_p"] * rate * qs / m
+    A[:, 0, 2] = d["C_Y_r"] * rate * qs / m - V
+    A[:, 0, 3] = g
+    for col, (lname, nname, f) in enumerate(
+        (("C_l_beta", "C_n_beta", 1.0 / V), ("C_l_p", "C_n_p", rate), ("C_l_r", "C_n_r", rate))
+    ):
+        roll, N = d[lname] * f * qsb, d[nname] * f * qsb
+        A[:, 1, col] = (izz * roll + ixz * N) / delta
+        A[:, 2, col] = (ixz * roll + ixx * N) / delta
+    A[:, 3, 1] = 1.0
+    A[:, 4, 2] = 1.0
+    return A
+
+
 def _solve(airplane: AirplaneData, base, freed, target, *, tol=1e-12, max_iter=50):
+    n = len(freed)
+    h = 1e-6
+    steps = np.vstack([np.zeros(n), h * np.eye(n), -h * np.eye(n)])
+
+    def F_and_jacobian(x):
+        # the point and its 2n central-difference neighbours: one batched eigvals call
+        eig = np.linalg.eigvals(_state_matrices(airplane, base, freed, x + steps))
+        roots = _baseline_roots_batch(eig) - target
+        return roots[0], (roots[1 : n + 1] - roots[n + 1 :]).T / (2 * h)
+
     def F(x):
-        m = build_model(
-            airplane.mass, airplane.condition, airplane.geometry, _apply(base, freed, x)
-        )
-        return baseline_roots(np.linalg.eigvals(m.A)) - target
+        return F_and_jacobian(x)[0]
 
     x = np.zeros(len(freed))
     scale = np.abs(target)
-    h = 1e-6
     for _ in range(max_iter):
-        f = F(x)
+        f, jac = F_and_jacobian(x)
         if np.all(np.abs(f) <= tol * scale):
             return x, f
-        jac = np.empty((len(target), len(freed)))
-        for j in range(len(freed)):
-            e = np.zeros(len(freed))
-            e[j] = h
-            jac[:, j] = (F(x + e) - F(x - e)) / (2 * h)
         # minimum-norm Gauss-Newton: x_new = argmin |x| s.t. f + jac (x_new - x) = 0
         x_new = np.linalg.lstsq(jac, jac @ x - f, rcond=None)[0]
         step = x_new - x
@@ -151,6 +241,7 @@ def calibrate(
     base: str | DerivativeSet = DEFAULT_BASE,
     targets: BaselineTargets = PAPER_BASELINE,
     free: tuple[str, ...] | None = None,
+    pool: tuple[str, ...] | None = None,
 ) -> CalibrationResult:
     """Calibrate a derivative base set so that the uniform-flow eigenvalues hit ``targets``.
 
@@ -159,8 +250,12 @@ def calibrate(
     airplane : AirplaneData, default the twin-jet (:func:`lateral.model.load_airplane`)
     base : name of a base set in ``airplane`` or a DerivativeSet (stability axes)
     targets : BaselineTargets [1/s]
-    free : derivatives to free (names from :data:`lateral.model.DERIVATIVE_NAMES`), or None
-        to try every subset of four nonzero derivatives and keep the smallest change.
+    free : derivatives to free (names from :data:`lateral.model.DERIVATIVE_NAMES`, or the
+        inertias :data:`INERTIA_NAMES`), or None to try every subset of four names of
+        ``pool`` and keep the smallest change.
+    pool : names to choose the freed subset from when ``free`` is None (default: the
+        nonzero derivatives of the base set). The consistent model frees only sideslip
+        derivatives and inertias, so that its rate derivatives stay the lattice's.
 
     Returns
     -------
@@ -176,19 +271,23 @@ def calibrate(
     airplane = load_airplane() if airplane is None else airplane
     base_set = airplane.base(base) if isinstance(base, str) else base
     target = targets.vector()
-    base_model = build_model(airplane.mass, airplane.condition, airplane.geometry, base_set)
-    base_eigs = np.sort_complex(np.linalg.eigvals(base_model.A))
-    if free is None:
-        nonzero = [n for n in DERIVATIVE_NAMES if getattr(base_set, n) != 0.0]
-        subsets = list(itertools.combinations(nonzero, len(target)))
-    else:
-        for n in free:
-            if n not in DERIVATIVE_NAMES:
-                raise LateralModelError(
-                    f"cannot free {n!r}: valid derivatives are {', '.join(DERIVATIVE_NAMES)}"
-                )
-            if getattr(base_set, n) == 0.0:
+    base_eigs = np.sort_complex(np.linalg.eigvals(_state_matrix(airplane, base_set, (), ())))
+    valid = DERIVATIVE_NAMES + INERTIA_NAMES
+
+    def check(names):
+        for n in names:
+            if n not in valid:
+                raise LateralModelError(f"cannot free {n!r}: valid names are {', '.join(valid)}")
+            if n in DERIVATIVE_NAMES and getattr(base_set, n) == 0.0:
                 raise LateralModelError(f"cannot free {n!r}: it is 0 in the base set (log scale)")
+
+    if free is None:
+        if pool is None:
+            pool = tuple(n for n in DERIVATIVE_NAMES if getattr(base_set, n) != 0.0)
+        check(pool)
+        subsets = list(itertools.combinations(pool, len(target)))
+    else:
+        check(free)
         subsets = [tuple(free)]
     best = None
     candidates = []
@@ -206,7 +305,8 @@ def calibrate(
         raise LateralModelError(f"no calibration of {base_set.name!r} freeing {subsets} converged")
     _, freed, x, f = best
     result = _apply(base_set, freed, x)
-    model = build_model(airplane.mass, airplane.condition, airplane.geometry, result)
+    mass = _apply_mass(airplane.mass, freed, x)
+    model = build_model(mass, airplane.condition, airplane.geometry, result)
     x = np.array(x)
     achieved, residuals = f + target, np.array(f)
     eigs = np.sort_complex(np.linalg.eigvals(model.A))
@@ -223,6 +323,7 @@ def calibrate(
         base_eigenvalues=base_eigs,
         eigenvalues=eigs,
         candidates=tuple(candidates),
+        mass=mass,
     )
 
 
