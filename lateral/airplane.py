@@ -1,0 +1,252 @@
+"""One airplane from the lattice to the dynamics: the paper-faithful and the consistent model.
+
+Two ways to put the twin-jet into the lateral dynamics, side by side in the report:
+
+``paper`` (:func:`paper_airplane`)
+    What the paper did, as far as it can be reconstructed: the lateral derivatives of a
+    jet-transport base set calibrated to the paper's four baseline eigenvalues (rate damping
+    freed), the shear coefficients of the flat-plate wing + stabilizer lattice, the paper's
+    terms (a24, a25, a34, a35) and the level reference attitude (theta = 0). Its rate
+    derivatives and its shear coefficients come from two different airplanes: the rigid-
+    rotation identities (``C_l_p = C_l_v_z - C_l_w_y`` ...) fail by tens of per cent.
+
+``consistent`` (:func:`consistent_airplane`)
+    The landing configuration (flaps, elevator, rudder, fin; ``twin-jet-landing``) trimmed
+    on the lattice to ``C_L = W / (q S)`` and ``C_m = 0`` at the condition's angle of
+    attack; its shear coefficients, rate derivatives and control powers all from that one
+    lattice solution, so the identities hold to round-off. What a lattice without a
+    fuselage gets wrong, the sideslip derivatives, and the inertias (scaled from another
+    airplane) are calibrated to the paper's eigenvalues instead of the rate damping:
+    :func:`lateral.calibrate.calibrate` with ``pool = CONSISTENT_POOL``, smallest change in
+    the log of each.
+
+Both keep the lateral data file's mass, flight condition and reference geometry.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from aero.aircraft import load_aircraft
+from aero.coefficients import COLUMNS, AeroCoefficients
+from aero.errors import LateralModelError
+from aero.geometry import Aircraft
+from lateral.calibrate import CalibrationResult, calibrate, default_calibration
+from lateral.model import (
+    AirplaneData,
+    DerivativeSet,
+    LateralModel,
+    build_model,
+    load_airplane,
+    rotation_body_to_stability,
+)
+from lateral.rigid_body import RigidBody, aero_model, inertia_tensor
+
+MODELS: tuple[str, ...] = ("paper", "consistent")
+#: What the consistent model calibrates (sideslip derivatives and inertias; never a rate).
+CONSISTENT_POOL: tuple[str, ...] = ("C_Y_beta", "C_l_beta", "C_n_beta", "I_xx", "I_zz")
+#: Parasite drag of the landing configuration (flaps, gear) added to the lattice's induced
+#: drag [A]: it gives a lift-to-drag ratio of about 8 at C_L = 1.71, typical of a jet
+#: transport with landing flaps and gear down.
+C_D0_LANDING = 0.09
+#: Lattice control names: AVL sign conventions of aero/data (see lateral/data/twin-jet.toml:
+#: delta_a = -aileron, delta_r = -rudder).
+AILERON, RUDDER = "aileron", "rudder"
+
+
+@dataclass(frozen=True)
+class RateIdentities:
+    """Residuals of the rigid-rotation identities in one model (body axes, per rad of the
+    nondimensional rate): ``C_X_p - (C_X_v_z - C_X_w_y)`` and ``C_X_r - (C_X_u_y -
+    C_X_v_x)`` for X = Y, l, n; ``C_m_q - (C_m_w_x - C_m_u_z)``."""
+
+    residuals: dict
+    largest: float
+
+
+@dataclass(frozen=True)
+class Airplane:
+    """One airplane for the dynamics.
+
+    Attributes
+    ----------
+    name : "paper" or "consistent"
+    model : LateralModel, uniform flow, stability axes
+    coefficients : AeroCoefficients, the shear coefficients used with it (body axes)
+    calibration : CalibrationResult
+    reference_attitude : "level" (the paper's theta = 0) or "trim"
+    terms : the term set this model is meant with ("paper" or "full")
+    aircraft : str, the lattice configuration
+    trim : aero.trim.LatticeTrim or None (None: no lattice trim, the paper's model)
+    identities : RateIdentities of ``model`` against ``coefficients``
+    """
+
+    name: str
+    model: LateralModel
+    coefficients: AeroCoefficients
+    calibration: CalibrationResult
+    reference_attitude: str
+    terms: str
+    aircraft: str
+    trim: object | None
+    identities: RateIdentities
+
+    def rigid_body(self, *, terms: str | None = None, C_D0: float = C_D0_LANDING) -> RigidBody:
+        """The six-degree-of-freedom model of this airplane (:mod:`lateral.rigid_body`):
+        the same mass, inertias and lateral derivatives (in body axes), the lattice's
+        longitudinal derivatives and shear coefficients."""
+        m = self.model
+        if m.mass.I_yy is None:
+            raise LateralModelError("the mass data lack I_yy, needed by the rigid-body model")
+        lateral = m.derivatives.body_axes(m.condition.alpha0)
+        J = inertia_tensor(m.mass.I_xx, m.mass.I_yy, m.mass.I_zz, m.mass.I_xz)
+        am = aero_model(self.coefficients, lateral=lateral, C_D0=C_D0, label=self.name)
+        return RigidBody(
+            mass=m.mass.mass,
+            inertia=J,
+            aero=am,
+            rho=m.condition.rho,
+            terms=terms or self.terms,
+        )
+
+
+def rate_identities(derivatives: DerivativeSet, alpha0: float, co: AeroCoefficients):
+    """:class:`RateIdentities` of stability-axis ``derivatives`` (rotated to body axes at
+    ``alpha0``) against the gradient columns of ``co`` (lateral rows), and of the lattice's
+    own C_m_q."""
+    body = derivatives.body_axes(alpha0)
+    col = {name: i for i, name in enumerate(COLUMNS)}
+    res = {}
+    for row, i in (("C_Y", 2), ("C_l", 3), ("C_n", 5)):
+        s = co.shear[i]
+        res[f"{row}_p"] = body[f"{row}_p"] - (s[col["v_z"]] - s[col["w_y"]])
+        res[f"{row}_r"] = body[f"{row}_r"] - (s[col["u_y"]] - s[col["v_x"]])
+    s = co.shear[4]
+    res["C_m_q"] = float(co.rates[4, 1] - (s[col["w_x"]] - s[col["u_z"]]))
+    res = {k: float(v) for k, v in res.items()}
+    return RateIdentities(residuals=res, largest=max(abs(v) for v in res.values()))
+
+
+def stability_derivatives(co: AeroCoefficients, alpha0: float) -> dict[str, float]:
+    """The lattice's lateral derivatives rotated from body to stability axes at alpha0,
+    with the controls in the lateral model's signs (delta_a = -aileron, delta_r = -rudder).
+
+    Inverse of :meth:`lateral.model.DerivativeSet.body_axes`: ``M_s = rot M_b rot^T``,
+    ``beta_s = rot beta_b``, ``(C_Y_p, C_Y_r)_s = (C_Y_p, C_Y_r)_b rot^T``.
+    """
+    rot = rotation_body_to_stability(alpha0)[np.ix_([0, 2], [0, 2])]
+    rates_b = np.array([[co.rates[3, 0], co.rates[3, 2]], [co.rates[5, 0], co.rates[5, 2]]])
+    rates_s = rot @ rates_b @ rot.T
+    beta_s = rot @ np.array([co.alpha_beta[3, 1], co.alpha_beta[5, 1]])
+    y_s = np.array([co.rates[2, 0], co.rates[2, 2]]) @ rot.T
+    out = {
+        "C_Y_beta": float(co.alpha_beta[2, 1]),
+        "C_Y_p": float(y_s[0]),
+        "C_Y_r": float(y_s[1]),
+        "C_l_beta": float(beta_s[0]),
+        "C_l_p": float(rates_s[0, 0]),
+        "C_l_r": float(rates_s[0, 1]),
+        "C_n_beta": float(beta_s[1]),
+        "C_n_p": float(rates_s[1, 0]),
+        "C_n_r": float(rates_s[1, 1]),
+    }
+    for var, name, sign in (("a", AILERON, -1.0), ("r", RUDDER, -1.0)):
+        if name not in co.control_names:
+            raise LateralModelError(f"the lattice has no {name!r} control")
+        j = co.control_names.index(name)
+        ctl = sign * rot @ np.array([co.controls[3, j], co.controls[5, j]])
+        out[f"C_Y_delta_{var}"] = float(sign * co.controls[2, j])
+        out[f"C_l_delta_{var}"] = float(ctl[0])
+        out[f"C_n_delta_{var}"] = float(ctl[1])
+    return out
+
+
+@functools.cache
+def paper_airplane() -> Airplane:
+    """The paper-faithful model (module docstring); computed once per process."""
+    from aero.solver import compute_coefficients
+
+    data = load_airplane()
+    cal = default_calibration()
+    model = build_model(data.mass, data.condition, data.geometry, cal.result, label=cal.label)
+    co = compute_coefficients(load_aircraft("twin-jet"), alpha=data.condition.alpha0)
+    return Airplane(
+        name="paper",
+        model=model,
+        coefficients=co,
+        calibration=cal,
+        reference_attitude="level",
+        terms="paper",
+        aircraft="twin-jet",
+        trim=None,
+        identities=rate_identities(cal.result, data.condition.alpha0, co),
+    )
+
+
+def lift_coefficient(data: AirplaneData) -> float:
+    """Level-flight lift coefficient ``W / (q S)`` of the lateral data's condition."""
+    c = data.condition
+    return data.mass.mass * c.g / (c.q * data.geometry.S)
+
+
+def consistent_airplane(aircraft: str | Aircraft = "twin-jet-landing") -> Airplane:
+    """The consistent model (module docstring) of a shipped aircraft name or an Aircraft
+    with flap, elevator, aileron and rudder controls (computed once per process for a
+    shipped name)."""
+    if isinstance(aircraft, str):
+        return _consistent_named(aircraft)
+    return _consistent(aircraft, getattr(aircraft, "name", "aircraft"))
+
+
+@functools.cache
+def _consistent_named(name: str) -> Airplane:
+    return _consistent(load_aircraft(name), name)
+
+
+def _consistent(ac: Aircraft, name: str) -> Airplane:
+    from aero.solver import compute_coefficients
+    from aero.trim import trim_lattice
+
+    data = load_airplane()
+    alpha0 = data.condition.alpha0
+    tr = trim_lattice(ac, C_L=lift_coefficient(data), alpha=alpha0)
+    co = compute_coefficients(ac, alpha=tr.alpha, deflections=dict(tr.deflections))
+    lattice = stability_derivatives(co, alpha0)
+    base = DerivativeSet(
+        name=f"{name}-lattice",
+        **lattice,
+        status="D",
+        description=f"vortex lattice of {name} at its trim (alpha, flaps, elevator)",
+    )
+    cal = calibrate(data, base=base, pool=CONSISTENT_POOL)
+    model = build_model(
+        cal.mass,
+        data.condition,
+        data.geometry,
+        cal.result,
+        label="consistent: lattice rates and controls, calibrated sideslip derivatives and "
+        "inertias",
+    )
+    return Airplane(
+        name="consistent",
+        model=model,
+        coefficients=co,
+        calibration=cal,
+        reference_attitude="trim",
+        terms="full",
+        aircraft=name,
+        trim=tr,
+        identities=rate_identities(cal.result, alpha0, co),
+    )
+
+
+def airplane(name: str, aircraft: str = "twin-jet-landing") -> Airplane:
+    """:func:`paper_airplane` or :func:`consistent_airplane` by model name."""
+    if name == "paper":
+        return paper_airplane()
+    if name == "consistent":
+        return consistent_airplane(aircraft)
+    raise LateralModelError(f"model must be one of {', '.join(MODELS)}, got {name!r}")
