@@ -1,10 +1,11 @@
 """The report: every study on the built-in defaults, one self-contained HTML page.
 
 ``build_report`` runs the studies of :mod:`studies.report.sections` in order, each of which
-returns a :class:`StudyOutput` (figures, CSV series, paper-vs-project comparisons). The page,
-the PNG and CSV files and ``manifest.json`` are written into a temporary folder beside the
-target and moved into place only when everything succeeded, so a failed run never leaves a
-half-written report that looks complete.
+returns a :class:`StudyOutput` (figures, CSV series, paper-vs-project comparisons). The
+target folder is checked before any study runs; the page, the PNG and CSV files and
+``manifest.json`` are rendered in memory and written only when every study succeeded, each
+file atomically, through :class:`studies.report.folder.OutputFolder` (which never replaces
+or removes a file the report did not write).
 """
 
 from __future__ import annotations
@@ -14,18 +15,11 @@ import csv
 import hashlib
 import html
 import io
-import json
-import os
 import platform
-import shutil
-import tempfile
 import time
 from collections.abc import Sequence
 from importlib import metadata, resources
 from pathlib import Path
-
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from aero.errors import StudyError
 from studies.report.content import (
@@ -35,24 +29,20 @@ from studies.report.content import (
     Study,
     StudyOutput,
 )
+from studies.report.figures.render import png_bytes
+from studies.report.folder import OutputFolder
 
 #: Data files whose hashes go into the manifest: (package, file name pattern).
 DATA_PACKAGES = ("aero", "lateral", "studies")
 
 
-def _png_bytes(fig: Figure) -> bytes:
-    FigureCanvasAgg(fig)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
+def csv_text(series: Series) -> str:
+    """The series as CSV text (a header row, then ``repr`` of every float: round-trip exact)."""
+    buf = io.StringIO(newline="")
+    writer = csv.writer(buf)
+    writer.writerow(series.columns)
+    writer.writerows([repr(float(v)) for v in row] for row in series.rows)
     return buf.getvalue()
-
-
-def _write_csv(path: Path, series: Series) -> None:
-    with path.open("w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(series.columns)
-        for row in series.rows:
-            writer.writerow([repr(float(v)) for v in row])
 
 
 def data_file_hashes() -> dict[str, str]:
@@ -149,42 +139,42 @@ def render_html(studies: Sequence[StudyOutput], figures_png: dict[str, bytes], o
     return "\n".join(parts)
 
 
-#: Key written into every manifest, so that a later run knows the folder is a report it may
-#: replace (and refuses to replace any other folder).
+#: Key written into every manifest (besides the output folder's own mark), kept so that
+#: readers of earlier reports' manifests find it.
 MANIFEST_MARKER = "windshear_report"
 
 
-def _is_replaceable(folder: Path) -> bool:
-    """True if ``folder`` is empty or holds a report written by this module."""
-    entries = list(folder.iterdir())
-    if not entries:
-        return True
-    manifest = folder / "manifest.json"
-    if not manifest.is_file():
-        return False
-    try:
-        return bool(json.loads(manifest.read_text(encoding="utf-8")).get(MANIFEST_MARKER))
-    except (OSError, ValueError, AttributeError):
-        return False
+def _render_files(outputs, options, *, progress: bool) -> dict[str, bytes | str]:
+    """Every file of the report (PNGs, CSVs, the page) by name, in memory."""
+    from tqdm import tqdm
 
-
-def _prepare_target(out_dir: Path) -> Path:
-    out_dir = Path(out_dir).absolute()
-    parent = out_dir.parent
-    if out_dir.exists() and not out_dir.is_dir():
-        raise StudyError(f"--out {out_dir} exists and is not a folder")
-    if out_dir.is_dir() and not _is_replaceable(out_dir):
-        raise StudyError(
-            f"--out {out_dir} exists and is not a windshear report (no manifest.json from an "
-            "earlier run): choose a new or empty folder, nothing was written"
-        )
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise StudyError(f"cannot create the parent folder of --out {out_dir}: {exc}") from exc
-    if not os.access(parent, os.W_OK):
-        raise StudyError(f"--out {out_dir}: the folder {parent} is not writable")
-    return out_dir
+    figures = [fig for study in outputs for fig in study.figures]
+    series = [s for study in outputs for s in study.series]
+    bar = tqdm(
+        total=len(figures) + len(series) + 1,
+        desc="writing",
+        unit="file",
+        disable=not progress,
+    )
+    files: dict[str, bytes | str] = {}
+    pngs: dict[str, bytes] = {}
+    with bar:
+        for fig in figures:
+            if fig.stem in pngs:
+                raise StudyError(f"two figures share the file name {fig.stem!r}")
+            bar.set_postfix_str(f"{fig.stem}.png")
+            pngs[fig.stem] = png_bytes(fig.figure)
+            files[f"{fig.stem}.png"] = pngs[fig.stem]
+            bar.update()
+        for s in series:
+            if f"{s.stem}.csv" in files:
+                raise StudyError(f"two series share the file name {s.stem!r}")
+            files[f"{s.stem}.csv"] = csv_text(s)
+            bar.update()
+        bar.set_postfix_str("index.html")
+        files["index.html"] = render_html(outputs, pngs, options)
+        bar.update()
+    return files
 
 
 def build_report(
@@ -199,7 +189,8 @@ def build_report(
     Parameters
     ----------
     out_dir : path
-        Target folder; replaced as a whole when the new report is complete.
+        Target folder: new, empty, or an earlier report (whose own files are replaced; other
+        files in it are kept).
     options : ReportOptions
     studies : sequence of (name, callable), optional
         Defaults to :data:`studies.report.sections.STUDIES`. Each callable takes the
@@ -220,66 +211,34 @@ def build_report(
         from studies.report.sections import STUDIES
 
         studies = STUDIES
-    target = _prepare_target(Path(out_dir))
-    try:
-        # Made first, so that an unwritable target fails before any study runs.
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
-    except OSError as exc:
-        raise StudyError(f"--out {target}: cannot write beside it ({exc})") from exc
+    target = OutputFolder.prepare(Path(out_dir), "report")
     shared: dict = {}
     outputs: list[StudyOutput] = []
     wall: dict[str, float] = {}
-    try:
-        started = time.perf_counter()
-        bar = tqdm(studies, desc="windshear report", unit="study", disable=not progress)
-        for name, study in bar:
-            bar.set_postfix_str(name)
-            t0 = time.perf_counter()
-            outputs.append(study(options, shared))
-            wall[name] = time.perf_counter() - t0
-        bar.close()
-        wall["total"] = time.perf_counter() - started
-        pngs: dict[str, bytes] = {}
-        for study in outputs:
-            for fig in study.figures:
-                if fig.stem in pngs:
-                    raise StudyError(f"two figures share the file name {fig.stem!r}")
-                pngs[fig.stem] = _png_bytes(fig.figure)
-                (tmp / f"{fig.stem}.png").write_bytes(pngs[fig.stem])
-            for series in study.series:
-                _write_csv(tmp / f"{series.stem}.csv", series)
-        (tmp / "index.html").write_text(render_html(outputs, pngs, options), encoding="utf-8")
-        wall["writing"] = time.perf_counter() - started - wall["total"]
-        wall["total"] += wall["writing"]
-        manifest = {
-            MANIFEST_MARKER: True,
-            "versions": versions(),
-            "inputs": {
-                "aircraft": options.aircraft,
-                "preset": options.preset,
-                "fast": options.fast,
-                **{s.title: s.inputs for s in outputs if s.inputs},
-            },
-            "wall_time_s": wall,
-            "data_files_sha256": data_file_hashes(),
-            "comparisons": [c.__dict__ for s in outputs for c in s.comparisons],
-        }
-        (tmp / "manifest.json").write_text(
-            json.dumps(manifest, indent=2, default=float), encoding="utf-8"
-        )
-        old = None
-        if target.exists():
-            old = target.with_name(f".{target.name}.old-{os.getpid()}")
-            target.rename(old)
-        try:
-            tmp.rename(target)
-        except OSError:
-            if old is not None:
-                old.rename(target)  # put the previous report back, untouched
-            raise
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return ReportResult(path=target / "index.html", studies=tuple(outputs), wall_times=wall)
+    started = time.perf_counter()
+    bar = tqdm(studies, desc="windshear report", unit="study", disable=not progress)
+    for name, study in bar:
+        bar.set_postfix_str(name)
+        t0 = time.perf_counter()
+        outputs.append(study(options, shared))
+        wall[name] = time.perf_counter() - t0
+    bar.close()
+    wall["total"] = time.perf_counter() - started
+    files = _render_files(outputs, options, progress=progress)
+    wall["writing"] = time.perf_counter() - started - wall["total"]
+    wall["total"] += wall["writing"]
+    manifest = {
+        MANIFEST_MARKER: True,
+        "versions": versions(),
+        "inputs": {
+            "aircraft": options.aircraft,
+            "preset": options.preset,
+            "fast": options.fast,
+            **{s.title: s.inputs for s in outputs if s.inputs},
+        },
+        "wall_time_s": wall,
+        "data_files_sha256": data_file_hashes(),
+        "comparisons": [c.__dict__ for s in outputs for c in s.comparisons],
+    }
+    target.write(files, manifest=manifest)
+    return ReportResult(path=target.path / "index.html", studies=tuple(outputs), wall_times=wall)

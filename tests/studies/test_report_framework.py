@@ -99,7 +99,7 @@ def test_refuses_to_replace_a_folder_that_is_not_a_report(tmp_path):
     out = tmp_path / "mine"
     out.mkdir()
     (out / "thesis.tex").write_text("precious")
-    with pytest.raises(StudyError, match="not a windshear report"):
+    with pytest.raises(StudyError, match="not written by windshear"):
         build_report(out, options=ReportOptions(), studies=[("s", _study)], progress=False)
     assert (out / "thesis.tex").read_text() == "precious"
 
@@ -111,3 +111,31 @@ def test_unwritable_target_is_a_clear_error(tmp_path):
         build_report(
             blocker / "rep", options=ReportOptions(), studies=[("s", _study)], progress=False
         )
+
+
+def test_rerun_on_an_earlier_report_keeps_the_users_notes_and_sub_folder(tmp_path):
+    # Issue 12, item 1: the old report writer replaced the folder as a whole.
+    out = tmp_path / "rep"
+    build_report(out, options=ReportOptions(), studies=[("s", _study)], progress=False)
+    (out / "notes.txt").write_text("my notes")
+    (out / "mine").mkdir()
+    (out / "mine" / "data.csv").write_text("1,2")
+    build_report(out, options=ReportOptions(), studies=[("s", _study)], progress=False)
+    assert (out / "notes.txt").read_text() == "my notes"
+    assert (out / "mine" / "data.csv").read_text() == "1,2"
+    assert (out / "parabola.png").read_bytes().startswith(PNG_SIGNATURE)
+
+
+def test_report_from_before_the_file_lists_is_still_replaced_without_losing_files(tmp_path):
+    # A report folder of the previous format: manifest with the marker but no file list.
+    out = tmp_path / "rep"
+    out.mkdir()
+    (out / "manifest.json").write_text(json.dumps({"windshear_report": True}))
+    (out / "parabola.png").write_bytes(b"old")
+    (out / "old_figure.png").write_bytes(b"old, not written again")
+    (out / "notes.txt").write_text("mine")
+    build_report(out, options=ReportOptions(), studies=[("s", _study)], progress=False)
+    assert (out / "parabola.png").read_bytes().startswith(PNG_SIGNATURE)
+    # Not known to be ours for certain: left in place, never removed.
+    assert (out / "old_figure.png").read_bytes() == b"old, not written again"
+    assert (out / "notes.txt").read_text() == "mine"
