@@ -26,7 +26,6 @@ import math
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -314,6 +313,12 @@ def _load(args) -> Aircraft:
 
 def run(args) -> int:
     _check_args(args)
+    folder = None
+    if args.out is not None:
+        from studies.report.folder import OutputFolder
+
+        # Checked before the solve, so that a bad --out costs nothing and writes nothing.
+        folder = OutputFolder.prepare(args.out, "coefficients", names=OUT_FILES)
     aircraft = _load(args)
     lattice = {"n_chord": args.n_chord, "n_span": args.n_span, "spacing": args.spacing}
     coeffs = compute(
@@ -323,8 +328,8 @@ def run(args) -> int:
         mach=args.mach,
         **lattice,
     )
-    if args.out is not None:
-        _write_outputs(Path(args.out), aircraft, coeffs, args, lattice)
+    if folder is not None:
+        _write_outputs(folder, aircraft, coeffs, args, lattice)
     if args.json:
         from studies.cli.jsonout import dumps
 
@@ -334,13 +339,17 @@ def run(args) -> int:
     return 0
 
 
-def _write_outputs(out: Path, aircraft, coeffs, args, lattice) -> None:
+#: Files of ``--out`` (the names of the report's for the same content).
+OUT_FILES = ("fig3_shear_moments.png", "fig3_shear_moments.csv", "coefficients.csv")
+
+
+def _write_outputs(folder, aircraft, coeffs, args, lattice) -> None:
     """Fig. 3 PNG + CSV and the full coefficient CSV. For a shipped configuration with a
     stabilizer the figure compares it with ``twin-jet-wing`` (as the paper's Fig. 3);
     otherwise it shows the one configuration."""
     from studies.report.figures.coefficients import plot_shear_moment_bars, shear_moment_table
+    from studies.report.figures.render import png_bytes
 
-    out.mkdir(parents=True, exist_ok=True)
     configs, labels = [coeffs], [aircraft.name]
     if args.geometry is None and aircraft.name != "twin-jet-wing":
         from aero.aircraft import load_aircraft
@@ -353,9 +362,13 @@ def _write_outputs(out: Path, aircraft, coeffs, args, lattice) -> None:
             **lattice,
         )
         configs, labels = [wing, coeffs], ["twin-jet-wing", aircraft.name]
-    fig = plot_shear_moment_bars(configs, labels)
-    fig.savefig(out / "fig3-shear-moments.png", dpi=120)
-    (out / "fig3-shear-moments.csv").write_text(
-        shear_moment_table(configs, labels).to_csv(), encoding="utf-8"
+    png = png_bytes(plot_shear_moment_bars(configs, labels), dpi=120)
+    folder.write(
+        dict(
+            zip(
+                OUT_FILES,
+                (png, shear_moment_table(configs, labels).to_csv(), coefficients_csv(coeffs)),
+                strict=True,
+            )
+        )
     )
-    (out / "coefficients.csv").write_text(coefficients_csv(coeffs), encoding="utf-8")

@@ -8,6 +8,7 @@ percentages beside the paper's; ``--json`` prints the machine-readable summary i
 from __future__ import annotations
 
 import csv
+import io
 import math
 from pathlib import Path
 
@@ -103,39 +104,39 @@ def _format(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def write_outputs(study, out: Path) -> list[Path]:
+#: Files of ``--out``.
+OUT_FILES = tuple(
+    f"encounter_{s}.png" for s in ("path", "air_data", "moments", "authority", "allocation")
+) + ("encounter.csv",)
+
+
+def write_outputs(study, out) -> list[Path]:
     """Write the encounter figures (PNG) and ``encounter.csv`` into ``out``.
 
-    Returns the written paths.
+    ``out`` is a path or a prepared :class:`studies.report.folder.OutputFolder` (whose
+    rules apply: nothing of the user's is replaced). Returns the written paths.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
     from studies.report.figures import encounter as fe
+    from studies.report.figures.render import png_bytes
+    from studies.report.folder import OutputFolder
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    figures = {
-        "encounter_path": fe.figure_path(study.result, study.preset.field),
-        "encounter_air_data": fe.figure_air_data(study.result),
-        "encounter_moments": fe.figure_increments(study.result),
-        "encounter_authority": fe.figure_authority(study.authority, study.result),
-        "encounter_allocation": fe.figure_allocation(study.allocation, study.result),
-    }
-    written = []
-    for stem, fig in figures.items():
-        path = out / f"{stem}.png"
-        FigureCanvasAgg(fig)
-        fig.savefig(path, dpi=110)
-        written.append(path)
+    if not isinstance(out, OutputFolder):
+        out = OutputFolder.prepare(out, "encounter", names=OUT_FILES)
+    figures = (
+        fe.figure_path(study.result, study.preset.field),
+        fe.figure_air_data(study.result),
+        fe.figure_increments(study.result),
+        fe.figure_authority(study.authority, study.result),
+        fe.figure_allocation(study.allocation, study.result),
+    )
     columns, rows = study.table()
-    path = out / "encounter.csv"
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(columns)
-        for row in rows:
-            w.writerow(["" if not math.isfinite(v) else repr(float(v)) for v in row])
-    written.append(path)
-    return written
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(columns)
+    for row in rows:
+        w.writerow(["" if not math.isfinite(v) else repr(float(v)) for v in row])
+    contents = [png_bytes(fig) for fig in figures] + [buf.getvalue()]
+    return out.write(dict(zip(OUT_FILES, contents, strict=True)))
 
 
 def run(args) -> int:
@@ -149,6 +150,12 @@ def run(args) -> int:
         value = getattr(args, name)
         if value is not None and value < 1:
             raise StudyError(f"--{name.replace('_', '-')} must be >= 1, got {value}")
+    folder = None
+    if args.out is not None:
+        from studies.report.folder import OutputFolder
+
+        # Checked before the encounter runs: a bad --out costs nothing and writes nothing.
+        folder = OutputFolder.prepare(args.out, "encounter", names=OUT_FILES)
     study = run_encounter(
         preset=args.preset,
         aircraft=args.aircraft,
@@ -160,6 +167,6 @@ def run(args) -> int:
     )
     summary = study.summary()
     if args.out is not None:
-        summary["files"] = [str(p) for p in write_outputs(study, args.out)]
+        summary["files"] = [str(p) for p in write_outputs(study, folder)]
     print(dumps(summary) if args.json else _format(summary))
     return 0

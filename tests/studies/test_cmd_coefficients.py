@@ -172,18 +172,50 @@ def test_out_writes_figure_and_csv_comparing_with_the_wing_alone(calls, tmp_path
     capsys.readouterr()
     assert [c["aircraft"].name for c in calls] == ["twin-jet", "twin-jet-wing"]
     files = sorted(p.name for p in (tmp_path / "o").iterdir())
-    assert files == ["coefficients.csv", "fig3-shear-moments.csv", "fig3-shear-moments.png"]
-    assert (tmp_path / "o" / "fig3-shear-moments.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert files == [
+        "coefficients.csv",
+        "fig3_shear_moments.csv",
+        "fig3_shear_moments.png",
+        "manifest.json",
+    ]
+    assert (tmp_path / "o" / "fig3_shear_moments.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     main_coeffs = made_up(calls[0]["alpha"], 0.0, 0.19, seed=1)
     rows = list(csv.DictReader(io.StringIO((tmp_path / "o" / "coefficients.csv").read_text())))
     assert len(rows) == 54
     r = [x for x in rows if x["coefficient"] == "C_l" and x["gradient"] == "w_y"][0]
     assert float(r["C_per_rad"]) == main_coeffs.C[3, 7] and float(r["D"]) == main_coeffs.D[3, 7]
     fig3 = list(
-        csv.DictReader(io.StringIO((tmp_path / "o" / "fig3-shear-moments.csv").read_text()))
+        csv.DictReader(io.StringIO((tmp_path / "o" / "fig3_shear_moments.csv").read_text()))
     )
     assert [x["gradient"] for x in fig3] == list(COLUMNS)
     assert float(fig3[2]["C_m_D_twin-jet"]) == main_coeffs.D[4, 2]
+
+
+def test_out_into_a_folder_of_the_user_is_refused_before_the_solve(calls, tmp_path, capsys):
+    # Issue 12, item 1: a path problem is found before any computation, and nothing of the
+    # user's is replaced.
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "coefficients.csv").write_text("my table")
+    assert main(["coefficients", "--out", str(mine)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("windshear: error: --out") and "not written by windshear" in err
+    assert calls == []
+    assert (mine / "coefficients.csv").read_text() == "my table"
+    blocker = tmp_path / "afile.txt"
+    blocker.write_text("x")
+    assert main(["coefficients", "--out", str(blocker)]) == 2
+    assert "exists and is not a folder" in capsys.readouterr().err
+    assert calls == []
+
+
+def test_out_twice_replaces_our_files_and_keeps_the_users(calls, tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["coefficients", "--out", str(out)]) == 0
+    (out / "notes.txt").write_text("mine")
+    assert main(["coefficients", "--out", str(out)]) == 0
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "coefficients.csv").is_file()
 
 
 @pytest.mark.parametrize(

@@ -349,3 +349,15 @@ def test_default_study_regression_pin():
     offset = run_encounter(lateral_offset=200.0, coefficients=on_axis.coefficients)
     assert offset.authority.peak_roll_pct == pytest.approx(4.06, abs=0.01)
     assert offset.allocation.n_infeasible == 0
+
+
+def test_out_never_replaces_a_file_of_the_user(stand_in_solver, capsys, tmp_path):
+    # Issue 12, item 1: `encounter --out DIR` silently replaced an existing DIR/encounter.csv.
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "encounter.csv").write_text("my data")
+    assert main(["encounter", "--spacing", "200", "--out", str(mine)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "not written by windshear" in err
+    assert (mine / "encounter.csv").read_text() == "my data"
+    assert sorted(p.name for p in mine.iterdir()) == ["encounter.csv"]
