@@ -216,9 +216,24 @@ def _sweep_json(sw) -> dict:
     }
 
 
+def _out_folder(args, command: str, names: tuple[str, ...]):
+    """The ``--out`` folder, checked before any computation (None without ``--out``)."""
+    if not args.out:
+        return None
+    from studies.report.folder import OutputFolder
+
+    return OutputFolder.prepare(args.out, command, names=names)
+
+
+#: Files of ``sweep --out`` and ``modemap --out`` (the report's names for the same figures).
+SWEEP_FILES = ("fig10_eigenvalues.png", "fig9_responses.png", "root_locus.png", "sweep.json")
+MODEMAP_FILES = ("mode_map.png",)
+
+
 def _run_sweep(args) -> int:
     gradient_index(args.gradient)
     values = sweep_values(args.start, args.stop, args.step)
+    folder = _out_folder(args, "sweep", SWEEP_FILES)
     model = default_model()
     co = _coefficients(args, model)
     base = _read_tensor(args.base, "--base")
@@ -277,7 +292,7 @@ def _run_sweep(args) -> int:
             reference_attitude=attitude,
         )
         loop_or_none = loop if args.terms == "paper" else None
-        _write_sweep_figures(Path(args.out), sw, loop_or_none, fine)
+        _write_sweep_figures(folder, sw, loop_or_none, fine)
     if args.json:
         print(dumps(out))
         return 0
@@ -312,22 +327,24 @@ def _run_sweep(args) -> int:
     return 0
 
 
-def _write_sweep_figures(out: Path, sw, loop, fine) -> None:
+def _write_sweep_figures(folder, sw, loop, fine) -> None:
     from studies.report.figures.lateral import (
         plot_eigenvalue_distribution,
         plot_root_locus,
         plot_spiral_yaw_responses,
     )
+    from studies.report.figures.render import png_bytes
 
-    out.mkdir(parents=True, exist_ok=True)
-    fig = plot_eigenvalue_distribution(sw, fine=fine)
-    fig.savefig(out / "fig10-eigenvalue-distribution.png", dpi=110)
-    plot_spiral_yaw_responses(sw).savefig(out / "fig9-spiral-yaw-responses.png", dpi=110)
+    files = {
+        "fig10_eigenvalues.png": png_bytes(plot_eigenvalue_distribution(sw, fine=fine)),
+        "fig9_responses.png": png_bytes(plot_spiral_yaw_responses(sw)),
+    }
     if loop is not None:
         gains = np.linspace(sw.values.min(), sw.values.max(), 801)
         fig = plot_root_locus(root_locus(loop, gains), gains, locus_points(loop))
-        fig.savefig(out / "root-locus.png", dpi=110)
-    (out / "sweep.json").write_text(dumps(_sweep_json(sw)))
+        files["root_locus.png"] = png_bytes(fig)
+    files["sweep.json"] = dumps(_sweep_json(sw))
+    folder.write(files)
 
 
 def _run_modemap(args) -> int:
@@ -335,6 +352,7 @@ def _run_modemap(args) -> int:
         gradient_index(name)
     if args.n < 2 or args.n > 2000:
         raise LateralModelError(f"--n must be between 2 and 2000 points, got {args.n}")
+    folder = _out_folder(args, "modemap", MODEMAP_FILES)
     x = np.linspace(args.x_range[0], args.x_range[1], args.n)
     y = np.linspace(args.y_range[0], args.y_range[1], args.n)
     model = default_model()
@@ -373,12 +391,11 @@ def _run_modemap(args) -> int:
             )
         },
     }
-    if args.out:
+    if folder is not None:
         from studies.report.figures.lateral import plot_mode_map
+        from studies.report.figures.render import png_bytes
 
-        path = Path(args.out)
-        path.mkdir(parents=True, exist_ok=True)
-        plot_mode_map(mm).savefig(path / "mode-map.png", dpi=110)
+        folder.write({"mode_map.png": png_bytes(plot_mode_map(mm))})
     if args.json:
         print(dumps(out))
         return 0

@@ -125,7 +125,7 @@ def test_modemap_json_and_figures(tmp_path, capsys):
     assert len(zero_line) > 10
     np.testing.assert_allclose(zero_line[:, 1], 0.0, atol=1e-12)
     # the figure: 7 x 6 in at 110 dpi, and it shows the colour of every structure present
-    img = imread(tmp_path / "mode-map.png")
+    img = imread(tmp_path / "mode_map.png")
     assert img.shape == (660, 770, 4)
     pixels = img[..., :3].reshape(-1, 3)
     for code in np.unique(structure):
@@ -223,3 +223,45 @@ def test_lateral_text_output(capsys):
     assert "counts: 1 oscillatory pair(s), 3 aperiodic, 1 unstable" in table[7]
     # levels worked by hand in tests/lateral/test_sweep.py (zeta 0.0698 -> Level 2 ...)
     assert table[8].endswith("dutch_roll 2, roll 1, spiral 1, spiral_yaw n/a")
+
+
+def test_sweep_out_writes_report_named_files_and_a_manifest(capsys, tmp_path):
+    out = tmp_path / "sw"
+    argv = ["sweep", "--step", "0.1", "--closure", "2d", "--out", str(out), "--json"] + LL
+    doc = _json(capsys, argv)
+    names = sorted(p.name for p in out.iterdir())
+    assert names == [
+        "fig10_eigenvalues.png",
+        "fig9_responses.png",
+        "manifest.json",
+        "root_locus.png",
+        "sweep.json",
+    ]
+    written = json.loads((out / "sweep.json").read_text())
+    assert [p["value"] for p in written["points"]] == [p["value"] for p in doc["points"]]
+
+
+@pytest.mark.parametrize("kind", ["file", "user folder"])
+def test_sweep_out_problem_is_found_before_any_computation(capsys, tmp_path, monkeypatch, kind):
+    # Issue 12, item 1: `sweep --out afile.txt` ran 4.7 s, then failed with [Errno 17]; a
+    # user's sweep.json was replaced.
+    import studies.cli.lateral as cli_lateral
+
+    def no_model():
+        raise AssertionError("the model was built before --out was checked")
+
+    monkeypatch.setattr(cli_lateral, "default_model", no_model)
+    if kind == "file":
+        target = tmp_path / "afile.txt"
+        target.write_text("x")
+    else:
+        target = tmp_path / "mine"
+        target.mkdir()
+        (target / "sweep.json").write_text("my sweep")
+    assert main(["sweep", "--out", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("windshear: error: --out") and err.count("\n") == 1
+    if kind == "file":
+        assert target.read_text() == "x"
+    else:
+        assert (target / "sweep.json").read_text() == "my sweep"
