@@ -314,45 +314,14 @@ def trim_lattice(
     flap_travel = _interval(flap_travel, "flap_travel")
     elevator_travel = _interval(elevator_travel, "elevator_travel")
     alpha_range = tuple(math.radians(v) for v in ALPHA_LINEAR_RANGE_DEG)
-    tol = finite_number(tolerance, "tolerance", "-", FlowConditionError)
-    if tol <= 0.0:
-        raise FlowConditionError(f"tolerance must be > 0, got {tol}")
-    if int(max_iterations) < 1:
-        raise FlowConditionError(f"max_iterations must be >= 1, got {max_iterations}")
-    if alpha is not None and flap is not None:
-        raise FlowConditionError(
-            "give alpha (mode fixed-alpha) or flap (mode fixed-flap), not both"
-        )
-    mode = "fixed-flap" if flap is not None else "fixed-alpha"
-    if mode == "fixed-alpha":
-        alpha0 = (
-            ALPHA_DEFAULT
-            if alpha is None
-            else finite_number(alpha, "alpha", "rad", FlowConditionError)
-        )
-        if not alpha_range[0] <= alpha0 <= alpha_range[1]:
-            raise FlowConditionError(
-                f"alpha {_deg(alpha0):.4g} deg is outside the linear range "
-                f"{ALPHA_LINEAR_RANGE_DEG[0]:g}..{ALPHA_LINEAR_RANGE_DEG[1]:g} deg of the lattice"
-            )
-        fixed = alpha0
-    else:
-        fixed = finite_number(flap, "flap", "rad", FlowConditionError)
-        if not flap_travel[0] <= fixed <= flap_travel[1]:
-            raise FlowConditionError(
-                f"flap {_deg(fixed):.4g} deg is outside its travel "
-                f"{_deg(flap_travel[0]):g}..{_deg(flap_travel[1]):g} deg"
-            )
+    tol, n_max = _iteration_limits(tolerance, max_iterations)
+    mode, fixed = _fixed_variable(alpha, flap, flap_travel, alpha_range)
     mach = aircraft.mach if mach is None else mach
-
     lattice = build_lattice(aircraft, n_chord=n_chord, n_span=n_span, spacing=spacing)
     flaps = _check_controls(lattice, aircraft.name, flap_controls, elevator_control)
 
     def state(x: np.ndarray) -> tuple[float, dict[str, float]]:
-        if mode == "fixed-alpha":
-            a, f = fixed, float(x[0])
-        else:
-            a, f = float(x[0]), fixed
+        a, f = (fixed, float(x[0])) if mode == "fixed-alpha" else (float(x[0]), fixed)
         defl = dict.fromkeys(flaps, f)
         defl[elevator_control] = float(x[1])
         return a, defl
@@ -364,46 +333,19 @@ def trim_lattice(
         return np.array([c_l - target, c_m]), c_l, c_m
 
     names = ("flap", "elevator") if mode == "fixed-alpha" else ("alpha", "elevator")
-    x = np.array([0.0 if mode == "fixed-alpha" else ALPHA_DEFAULT, 0.0])
-    r, c_l, c_m = residual(x)
-    jac = None
-    iterations = 0
-    while np.max(np.abs(r)) >= tol:
-        if iterations >= int(max_iterations):
-            raise FlowConditionError(
-                f"trim did not converge in {iterations} iterations "
-                f"(residual {np.max(np.abs(r)):.3g}, tolerance {tol:g})"
-            )
-        if jac is None:
-            jac = np.empty((2, 2))
-            for k in range(2):
-                xk = x.copy()
-                xk[k] += FD_STEP
-                jac[:, k] = (residual(xk)[0] - r) / FD_STEP
-        try:
-            step = np.linalg.solve(jac, -r)
-        except np.linalg.LinAlgError as exc:
-            raise FlowConditionError(
-                f"trim Jacobian is singular: {names[0]} and {names[1]} cannot set C_L and "
-                "C_m independently on this aircraft"
-            ) from exc
-        x = x + step
-        iterations += 1
+
+    def check(x: np.ndarray) -> None:
         _check_iterate(x, names, target, flap_travel, elevator_travel, alpha_range)
-        r_new, c_l, c_m = residual(x)
-        if np.max(np.abs(r_new)) > REFRESH * np.max(np.abs(r)):
-            jac = None  # slow progress: a fresh finite-difference Jacobian at the new iterate
-        else:  # Broyden's rank-one update: the new Jacobian maps this step to this change
-            jac = jac + np.outer(r_new - r - jac @ step, step) / float(step @ step)
-        r = r_new
+
+    x0 = np.array([0.0 if mode == "fixed-alpha" else ALPHA_DEFAULT, 0.0])
+    x, r, c_l, c_m, iterations = _newton(residual, x0, names, check, tol=tol, n_max=n_max)
 
     a, defl = state(x)
     tail = f" for C_L {target:.4g}"
-    tail += (
-        f" at alpha {_deg(a):.4g} deg"
-        if mode == "fixed-alpha"
-        else f" at flap {_deg(fixed):.4g} deg"
-    )
+    if mode == "fixed-alpha":
+        tail += f" at alpha {_deg(a):.4g} deg"
+    else:
+        tail += f" at flap {_deg(fixed):.4g} deg"
     f = defl[flaps[0]]
     if not flap_travel[0] <= f <= flap_travel[1]:
         raise FlowConditionError(_travel_error("flap", f, flap_travel, tail))
@@ -425,6 +367,83 @@ def trim_lattice(
         iterations=iterations,
         mach=float(mach),
     )
+
+
+def _iteration_limits(tolerance, max_iterations) -> tuple[float, float]:
+    tol = finite_number(tolerance, "tolerance", "-", FlowConditionError)
+    if tol <= 0.0:
+        raise FlowConditionError(f"tolerance must be > 0, got {tol}")
+    n_max = finite_number(max_iterations, "max_iterations", "-", FlowConditionError)
+    if n_max < 1 or n_max != int(n_max):
+        raise FlowConditionError(
+            f"max_iterations must be a whole number >= 1, got {max_iterations}"
+        )
+    return tol, n_max
+
+
+def _fixed_variable(alpha, flap, flap_travel, alpha_range) -> tuple[str, float]:
+    """The trim mode and the value of its fixed variable [rad], checked against its range."""
+    if alpha is not None and flap is not None:
+        raise FlowConditionError(
+            "give alpha (mode fixed-alpha) or flap (mode fixed-flap), not both"
+        )
+    if flap is not None:
+        fixed = finite_number(flap, "flap", "rad", FlowConditionError)
+        if not flap_travel[0] <= fixed <= flap_travel[1]:
+            raise FlowConditionError(
+                f"flap {_deg(fixed):.4g} deg is outside its travel "
+                f"{_deg(flap_travel[0]):g}..{_deg(flap_travel[1]):g} deg"
+            )
+        return "fixed-flap", fixed
+    fixed = ALPHA_DEFAULT
+    if alpha is not None:
+        fixed = finite_number(alpha, "alpha", "rad", FlowConditionError)
+    if not alpha_range[0] <= fixed <= alpha_range[1]:
+        lo, hi = ALPHA_LINEAR_RANGE_DEG
+        raise FlowConditionError(
+            f"alpha {_deg(fixed):.4g} deg is outside the linear range {lo:g}..{hi:g} deg "
+            "of the lattice"
+        )
+    return "fixed-alpha", fixed
+
+
+def _newton(residual, x, names, check, *, tol: float, n_max: float):
+    """Newton with a forward-difference Jacobian kept current by Broyden's update.
+
+    Returns the converged x, its residual vector, C_L, C_m and the number of steps.
+    """
+    r, c_l, c_m = residual(x)
+    jac = None
+    iterations = 0
+    while np.max(np.abs(r)) >= tol:
+        if iterations >= n_max:
+            raise FlowConditionError(
+                f"trim did not converge in {iterations} iterations "
+                f"(residual {np.max(np.abs(r)):.3g}, tolerance {tol:g})"
+            )
+        if jac is None:
+            jac = np.empty((2, 2))
+            for k in range(2):
+                xk = x.copy()
+                xk[k] += FD_STEP
+                jac[:, k] = (residual(xk)[0] - r) / FD_STEP
+        try:
+            step = np.linalg.solve(jac, -r)
+        except np.linalg.LinAlgError as exc:
+            raise FlowConditionError(
+                f"trim Jacobian is singular: {names[0]} and {names[1]} cannot set C_L and "
+                "C_m independently on this aircraft"
+            ) from exc
+        x = x + step
+        iterations += 1
+        check(x)
+        r_new, c_l, c_m = residual(x)
+        if np.max(np.abs(r_new)) > REFRESH * np.max(np.abs(r)):
+            jac = None  # slow progress: a fresh finite-difference Jacobian at the new iterate
+        else:  # Broyden's rank-one update: the new Jacobian maps this step to this change
+            jac = jac + np.outer(r_new - r - jac @ step, step) / float(step @ step)
+        r = r_new
+    return x, r, c_l, c_m, iterations
 
 
 def _alpha_error(a: float, tail: str) -> str:

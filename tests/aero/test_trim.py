@@ -320,11 +320,13 @@ def test_aircraft_without_flaps_or_elevator(coarse):
         ({"C_L": 1.7, "flap_travel": (0.5, 0.1)}, "flap_travel must be finite with low < high"),
         ({"C_L": 1.7, "elevator_travel": (float("nan"), 0.1)}, "elevator_travel must be"),
         ({"C_L": 1.7, "tolerance": 0.0}, "tolerance must be > 0"),
+        ({"C_L": 1.7, "max_iterations": 0}, "max_iterations must be a whole number >= 1"),
+        ({"C_L": 1.7, "max_iterations": 1}, r"trim did not converge in 1 iterations \(residual"),
     ],
 )
-def test_bad_numbers_are_one_line_errors(landing, kwargs, match):
+def test_bad_numbers_are_one_line_errors(landing, coarse, kwargs, match):
     with pytest.raises(FlowConditionError, match=match) as info:
-        trim_lattice(landing, **kwargs)
+        trim_lattice(landing, **kwargs, **coarse)
     assert "\n" not in str(info.value) and isinstance(info.value, WindshearError)
 
 
