@@ -58,6 +58,7 @@ class PathModes:
     slow_unstable : (n,) bool, a slow root with Re > 0
     gradient_time : (n,) [s], ``|G| / |dG/dt|`` (inf where G is constant)
     residence_time : float [s], time with ``|G| >= 0.5 max |G|``
+    strong : (n,) bool, the points with ``|G| >= 0.5 max |G|``
     frozen_valid : (n, 5) bool, ``1/|lambda| < gradient_time / VALIDITY_FACTOR``
     terms : str; reference_attitude : str or float
     """
@@ -72,6 +73,7 @@ class PathModes:
     slow_unstable: np.ndarray
     gradient_time: np.ndarray
     residence_time: float
+    strong: np.ndarray
     frozen_valid: np.ndarray
     terms: str
     reference_attitude: str | float
@@ -180,6 +182,7 @@ def path_modes(
         slow_unstable=unstable,
         gradient_time=tg,
         residence_time=residence,
+        strong=strong,
         frozen_valid=valid,
         terms=terms,
         reference_attitude=reference_attitude,
@@ -194,6 +197,7 @@ def path_modes(
         "slow_time",
         "slow_unstable",
         "gradient_time",
+        "strong",
         "frozen_valid",
     ):
         getattr(out, name).setflags(write=False)

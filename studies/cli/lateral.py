@@ -21,7 +21,7 @@ import numpy as np
 
 from aero.coefficients import Reference
 from aero.errors import LateralModelError
-from lateral.calibrate import default_calibration, default_model
+from lateral.model import TERMS
 from lateral.modemap import STRUCTURES, mode_map
 from lateral.modes import HQ_CRITERIA, analyse, modal_properties
 from lateral.shear import COEFFICIENT_SOURCES, shear_coefficients
@@ -101,9 +101,61 @@ def _read_tensor(path: str | None, what: str):
     return G
 
 
-def _coefficients(args, model):
-    ref = Reference(S=model.geometry.S, b=model.geometry.b, c=model.geometry.cbar)
-    return shear_coefficients(args.coefficients, model.condition.alpha0, ref)
+def _airplane(args):
+    """The lateral model, its shear coefficients, term set and reference attitude.
+
+    ``--model paper`` (default): the paper's calibration with the shear coefficients of
+    ``--coefficients`` (the lattice of ``--aircraft``, default twin-jet, at alpha0, or the
+    lifting-line set). ``--model consistent``: :func:`lateral.airplane.consistent_airplane`
+    of ``--aircraft`` (default twin-jet-landing), trimmed on its lattice.
+    """
+    from lateral.airplane import airplane
+
+    if args.model == "consistent":
+        if args.coefficients != "lattice":
+            raise LateralModelError(
+                "--coefficients lifting-line applies to --model paper only (the consistent "
+                "model takes every derivative from its own lattice)"
+            )
+        a = airplane("consistent", args.aircraft or "twin-jet-landing")
+        return a, a.model, a.coefficients
+    a = airplane("paper")
+    model = a.model
+    if args.coefficients == "lifting-line" or args.aircraft in (None, "twin-jet"):
+        ref = Reference(S=model.geometry.S, b=model.geometry.b, c=model.geometry.cbar)
+        if args.coefficients == "lattice":
+            return a, model, a.coefficients
+        return a, model, shear_coefficients(args.coefficients, model.condition.alpha0, ref)
+    from aero.aircraft import load_aircraft
+    from aero.solver import compute_coefficients
+
+    co = compute_coefficients(load_aircraft(args.aircraft), alpha=model.condition.alpha0)
+    return a, model, co
+
+
+def _terms(args, airplane) -> str:
+    """``--terms``, or the model's own set (paper: "paper", consistent: "full")."""
+    return args.terms or airplane.terms
+
+
+def _model_json(args, airplane, terms: str) -> dict:
+    """What every lateral command states about the model it used."""
+    tr = airplane.trim
+    return {
+        "model": airplane.name,
+        "aircraft": airplane.aircraft if args.aircraft is None else args.aircraft,
+        "terms": terms,
+        "rate_identity_residual": airplane.identities.largest,
+        "trim": None
+        if tr is None
+        else {
+            "alpha_deg": math.degrees(tr.alpha),
+            "flap_deg": math.degrees(tr.flap),
+            "elevator_deg": math.degrees(tr.elevator),
+            "C_L": tr.C_L,
+            "C_m": tr.C_m,
+        },
+    }
 
 
 def _attitude(value: str):
@@ -142,15 +194,25 @@ def _print_roots(title: str, d: dict) -> None:
 
 
 def _run_lateral(args) -> int:
-    model = default_model(frame=args.frame)
-    cal = default_calibration()
+    from lateral.model import in_frame
+
+    plane, _, _ = _airplane(args)
+    model = in_frame(plane.model, args.frame)
+    cal = plane.calibration
     V = model.condition.V
     from lateral.model import build_model, load_airplane
 
-    base_model = build_model(
-        model.mass, model.condition, model.geometry, cal.base, frame=args.frame
-    )
+    data = load_airplane()
+    base_model = build_model(data.mass, model.condition, model.geometry, cal.base, frame=args.frame)
+
+    def before(name):
+        return getattr(data.mass if name.startswith("I_") else cal.base, name)
+
+    def after(name):
+        return getattr(cal.mass if name.startswith("I_") else cal.result, name)
+
     out = {
+        **_model_json(args, plane, _terms(args, plane)),
         "label": model.label,
         "frame": model.frame,
         "data_status": load_airplane().status,
@@ -163,8 +225,8 @@ def _run_lateral(args) -> int:
             "base_description": cal.base.description,
             "base_status": cal.base.status,
             "freed": list(cal.freed),
-            "base_values": {n: getattr(cal.base, n) for n in cal.freed},
-            "calibrated_values": {n: getattr(cal.result, n) for n in cal.freed},
+            "base_values": {n: before(n) for n in cal.freed},
+            "calibrated_values": {n: after(n) for n in cal.freed},
             "log_change": cal.log_change,
             "targets": _pair(cal.targets.dutch_roll) + [cal.targets.roll, cal.targets.spiral],
             "achieved": cal.achieved,
@@ -176,13 +238,21 @@ def _run_lateral(args) -> int:
         print(dumps(out))
         return 0
     print(f"Twin-jet, 1500 ft, 125 kt, level flight, {model.frame} axes: {model.label}")
+    print(
+        f"Model {plane.name!r} ({out['aircraft']}), terms {out['terms']!r}; largest residual "
+        f"of the rate identities: {plane.identities.largest:.2e}"
+    )
+    if plane.trim is not None:
+        t = out["trim"]
+        print(
+            f"Lattice trim: alpha {t['alpha_deg']:.3f} deg, flap {t['flap_deg']:.3f} deg, "
+            f"elevator {t['elevator_deg']:+.3f} deg, C_L {t['C_L']:.4f}, C_m {t['C_m']:.1e}"
+        )
     _print_roots("Baseline eigenvalues:", out)
     print(f"Calibration: base set {cal.base.name!r} ({cal.base.description}, [{cal.base.status}])")
     for n, x in zip(cal.freed, cal.log_change, strict=True):
-        print(
-            f"  freed {n:<9} {getattr(cal.base, n):+.4f} -> {getattr(cal.result, n):+.4f}"
-            f"  (x {math.exp(x):.3f})"
-        )
+        unit = " kg m^2" if n.startswith("I_") else ""
+        print(f"  freed {n:<9} {before(n):+.6g} -> {after(n):+.6g}{unit}  (x {math.exp(x):.3f})")
     print(f"  residuals [1/s] (Re DR, Im DR, roll, spiral): {np.array2string(cal.residuals)}")
     _print_roots(f"Uncalibrated base set {cal.base.name!r}:", out["uncalibrated"])
     return 0
@@ -207,11 +277,20 @@ def _sweep_json(sw) -> dict:
                 "levels": {k: int(x) for k, x in zip(HQ_CRITERIA, sw.levels[i], strict=True)},
             }
         )
+    from lateral.model import STATE_UNITS, STATES
+
     return {
         "gradient": sw.gradient,
         "closure": sw.closure,
         "terms": sw.terms,
         "couples": sw.couples,
+        "states": list(STATES),
+        "units": {
+            "states": list(STATE_UNITS),
+            "A": "A[i][j] in (unit of state i)/s per (unit of state j); stability axes",
+            "value": "1/s",
+            "eigenvalues": "1/s, [real, imaginary]",
+        },
         "points": points,
     }
 
@@ -234,8 +313,8 @@ def _run_sweep(args) -> int:
     gradient_index(args.gradient)
     values = sweep_values(args.start, args.stop, args.step)
     folder = _out_folder(args, "sweep", SWEEP_FILES)
-    model = default_model()
-    co = _coefficients(args, model)
+    plane, model, co = _airplane(args)
+    args.terms = _terms(args, plane)
     base = _read_tensor(args.base, "--base")
     point = _read_tensor(args.point, "--point")
     attitude = _attitude(args.attitude)
@@ -250,7 +329,7 @@ def _run_sweep(args) -> int:
         terms=args.terms,
         reference_attitude=attitude,
     )
-    out = _sweep_json(sw)
+    out = {**_model_json(args, plane, args.terms), **_sweep_json(sw)}
     ch = mode_changes(sw, model)
     out["changes"] = {
         "dutch_roll_damping": ch.dutch_roll_damping,
@@ -355,8 +434,8 @@ def _run_modemap(args) -> int:
     folder = _out_folder(args, "modemap", MODEMAP_FILES)
     x = np.linspace(args.x_range[0], args.x_range[1], args.n)
     y = np.linspace(args.y_range[0], args.y_range[1], args.n)
-    model = default_model()
-    co = _coefficients(args, model)
+    plane, model, co = _airplane(args)
+    args.terms = _terms(args, plane)
     mm = mode_map(
         model,
         co,
@@ -370,7 +449,22 @@ def _run_modemap(args) -> int:
         terms=args.terms,
         reference_attitude=_attitude(args.attitude),
     )
+    from lateral.modemap import slow_mode_claims
+
+    claims = slow_mode_claims(mm)
     out = {
+        **_model_json(args, plane, args.terms),
+        "fig10_cases": {
+            name: {
+                "spiral_yaw_points": int(claims.counts[k]),
+                "example_nearest_origin": None
+                if not claims.counts[k]
+                else [float(claims.examples[k, 0]), float(claims.examples[k, 1])],
+            }
+            for k, name in enumerate(STRUCTURES)
+        },
+        "uncoupled_spiral_divergence_points": claims.spiral_divergence,
+        "coupled": mm.coupled,
         "x_name": mm.x_name,
         "y_name": mm.y_name,
         "closure": mm.closure,
@@ -407,18 +501,57 @@ def _run_modemap(args) -> int:
     return 0
 
 
+def _model_options(p) -> None:
+    from aero.aircraft import AIRCRAFT_NAMES
+
+    p.add_argument(
+        "--model",
+        choices=("paper", "consistent"),
+        default="paper",
+        help="paper: the paper's calibration (rate damping freed) with the flat-plate "
+        "lattice (default); consistent: the trimmed landing configuration, every derivative "
+        "from one lattice, sideslip derivatives and inertias calibrated",
+    )
+    p.add_argument(
+        "--aircraft",
+        choices=AIRCRAFT_NAMES,
+        default=None,
+        help="lattice configuration (default: twin-jet for --model paper, twin-jet-landing "
+        "for --model consistent)",
+    )
+    p.add_argument(
+        "--terms",
+        choices=TERMS,
+        default=None,
+        help="shear terms: paper (rolling moment only), aero (all aerodynamic stiffness), "
+        "full (aero + inertial wind-rate terms); default: the model's (paper / full)",
+    )
+    p.add_argument(
+        "--coefficients",
+        choices=COEFFICIENT_SOURCES,
+        default="lattice",
+        help="shear coefficients of --model paper: lattice (default) or lifting-line",
+    )
+
+
 def _common(p) -> None:
-    p.add_argument("--closure", choices=CLOSURES, default="none", help="closure rule")
+    _model_options(p)
+    p.add_argument(
+        "--closure",
+        choices=CLOSURES,
+        default="2d",
+        help="closure rule for the other gradients (default 2d: dU/dX = -dW/dZ, the report's "
+        "Fig. 10; none: the swept gradient alone, which gives no spiral-yaw coupling)",
+    )
     p.add_argument("--base", metavar="G.json", help="base gradient tensor (earth axes, 1/s)")
     p.add_argument("--point", metavar="G.json", help="tensor for --closure point")
-    p.add_argument("--terms", choices=("paper", "full"), default="paper")
     p.add_argument(
         "--attitude",
         default="trim",
         help="reference attitude of the shear terms: trim (default, consistent with the "
         "body-axis coefficients), level (the paper's theta = 0 simplification), or deg",
     )
-    p.add_argument("--coefficients", choices=COEFFICIENT_SOURCES, default="lattice")
+
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--out", metavar="DIR", help="write figures and JSON here")
 
@@ -427,6 +560,7 @@ def register(subparsers) -> None:
     """Add ``lateral``, ``sweep`` and ``modemap`` to the `windshear` parser."""
     p = subparsers.add_parser("lateral", help="baseline lateral eigenvalues and calibration")
     p.add_argument("--frame", choices=("stability", "body"), default="stability")
+    _model_options(p)
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=_run_lateral)
 

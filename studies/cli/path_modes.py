@@ -1,0 +1,179 @@
+"""`windshear path-modes`: the lateral modes frozen at every point of an encounter path.
+
+The encounter path of a wind preset (the paper's 3 deg, 140 kt approach) gives the
+earth-axis gradient tensor at each point; the lateral model (``--model``) is frozen there
+with the chosen shear terms. Printed: the Dutch-roll damping and roll-root changes along
+the path, the slow pair's structure and time scale, and whether each frozen eigenvalue
+means something (its time constant against the time in which the gradient changes).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lateral.model import TERMS
+from lateral.modes import MODE_NAMES
+from lateral.pathmodes import SLOW_STRUCTURES, VALIDITY_FACTOR
+from studies.cli.jsonout import dumps
+
+
+def _pair(z) -> list[float]:
+    return [float(np.real(z)), float(np.imag(z))]
+
+
+def _points(study) -> list[dict]:
+    r, pm = study.result, study.modes
+    out = []
+    for i in range(len(pm.time)):
+        out.append(
+            {
+                "time_s": float(pm.time[i]),
+                "x_m": float(r.points_e[i, 0]),
+                "eigenvalues": [_pair(z) for z in pm.eigenvalues[i]],
+                "modes": [MODE_NAMES[c] for c in pm.codes[i]],
+                "frozen_valid": [bool(v) for v in pm.frozen_valid[i]],
+                "dutch_roll_damping_change": float(pm.dutch_roll_damping_change[i]),
+                "roll_root_change": float(pm.roll_root_change[i]),
+                "slow_structure": SLOW_STRUCTURES[int(pm.slow_structure[i])],
+                "slow_time_s": float(pm.slow_time[i]),
+                "gradient_time_s": float(pm.gradient_time[i]),
+            }
+        )
+    return out
+
+
+def _summary(study) -> dict:
+    pm = study.modes
+    plane = study.airplane
+    # validity where the gradient matters (|G| >= half its peak), not in the calm approach
+    dr_valid = np.any(pm.frozen_valid & (pm.codes == 0), axis=1)[pm.strong]
+    slow_valid = np.all(pm.frozen_valid | (pm.codes < 2), axis=1)[pm.strong]
+    return {
+        "preset": study.preset,
+        "model": plane.name,
+        "aircraft": plane.aircraft,
+        "terms": study.terms,
+        "reference_attitude": plane.reference_attitude,
+        "rate_identity_residual": plane.identities.largest,
+        "n_points": int(len(pm.time)),
+        "residence_time_s": pm.residence_time,
+        "validity_factor": VALIDITY_FACTOR,
+        "dutch_roll_damping_change": [
+            float(np.nanmin(pm.dutch_roll_damping_change)),
+            float(np.nanmax(pm.dutch_roll_damping_change)),
+        ],
+        "roll_root_change": [
+            float(np.nanmin(pm.roll_root_change)),
+            float(np.nanmax(pm.roll_root_change)),
+        ],
+        "dutch_roll_valid_share": float(np.mean(dr_valid)),
+        "slow_pair_valid_share": float(np.mean(slow_valid)),
+        "slow_structure_share": {
+            name: float(np.mean(pm.slow_structure == k)) for k, name in enumerate(SLOW_STRUCTURES)
+        },
+        "slow_time_s_min": float(np.min(pm.slow_time)),
+        "slow_unstable_share": float(np.mean(pm.slow_unstable)),
+    }
+
+
+def _run(args) -> int:
+    from studies.dynamics import run_path_modes
+
+    study = run_path_modes(
+        preset=args.preset,
+        model=args.model,
+        aircraft=args.aircraft,
+        terms=args.terms,
+        crossing_height=args.crossing_height,
+        lateral_offset=args.lateral_offset,
+        spacing=args.spacing,
+    )
+    summary = _summary(study)
+    if args.json:
+        print(dumps({**summary, "points": _points(study)}))
+        return 0
+    s = summary
+    print(
+        f"Frozen lateral modes along the {s['preset']!r} path: model {s['model']!r} "
+        f"({s['aircraft']}), terms {s['terms']!r}, {s['n_points']} points"
+    )
+    lo, hi = s["dutch_roll_damping_change"]
+    print(f"  Dutch-roll damping change {100 * lo:+.1f} to {100 * hi:+.1f} % (paper: 15-25 %)")
+    lo, hi = s["roll_root_change"]
+    print(f"  roll-root change          {100 * lo:+.1f} to {100 * hi:+.1f} %")
+    print(
+        "  slow pair: "
+        + ", ".join(f"{k} {100 * v:.0f} %" for k, v in s["slow_structure_share"].items())
+        + f"; fastest slow time scale {s['slow_time_s_min']:.1f} s; a slow root unstable at "
+        f"{100 * s['slow_unstable_share']:.0f} % of the points"
+    )
+    print(
+        f"  residence in the strong-gradient region {s['residence_time_s']:.1f} s; frozen "
+        f"eigenvalue valid there (1/|lambda| < gradient time / {VALIDITY_FACTOR:g}): Dutch "
+        f"roll at {100 * s['dutch_roll_valid_share']:.0f} % of those points, slow pair at "
+        f"{100 * s['slow_pair_valid_share']:.0f} %"
+    )
+    return 0
+
+
+def _height(text: str) -> float:
+    import argparse
+
+    try:
+        value = float(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected a height in m, got {text!r}") from exc
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a finite height > 0 m, got {text!r}")
+    return value
+
+
+def register(subparsers) -> None:
+    """Add ``path-modes`` to the `windshear` parser."""
+    from aero.aircraft import AIRCRAFT_NAMES
+    from aero.wind import PRESETS
+
+    p = subparsers.add_parser(
+        "path-modes",
+        help="lateral modes frozen at every point of an encounter path",
+        description=__doc__.split("\n\n")[1],
+    )
+    p.add_argument("--preset", choices=tuple(PRESETS), default="vicroy", help="wind preset")
+    p.add_argument(
+        "--model",
+        choices=("paper", "consistent"),
+        default="consistent",
+        help="consistent (default): the trimmed landing configuration, one lattice; paper: "
+        "the paper's calibration with the flat-plate lattice",
+    )
+    p.add_argument(
+        "--aircraft",
+        choices=AIRCRAFT_NAMES,
+        default=None,
+        help="lattice configuration of --model consistent (default twin-jet-landing)",
+    )
+    p.add_argument(
+        "--terms",
+        choices=TERMS,
+        default=None,
+        help="paper, aero or full (default: the model's own: paper / full)",
+    )
+    p.add_argument(
+        "--crossing-height",
+        type=_height,
+        default=None,
+        help="height over the microburst centre [m] (default: the preset's)",
+    )
+    p.add_argument(
+        "--lateral-offset",
+        type=float,
+        default=0.0,
+        help="track offset from the microburst axis [m] (default 0)",
+    )
+    p.add_argument(
+        "--spacing", type=float, default=10.0, help="spacing of the path points [m] (default 10)"
+    )
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=_run)

@@ -1,0 +1,140 @@
+"""The dynamics studies: frozen-path modes of an encounter and the models side by side.
+
+Engines over :mod:`lateral.airplane` (the paper-faithful and the consistent airplane),
+:mod:`lateral.pathmodes` and :mod:`lateral.sweep`, fed with the encounter path of
+:mod:`studies.encounter`. The command line (``windshear path-modes``) and the report's
+dynamics section read them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lateral.airplane import Airplane, airplane
+from lateral.pathmodes import PathModes, path_modes
+from lateral.rigid_body import check_terms
+from lateral.sweep import mode_changes, sweep_gradient
+from studies.encounter import EncounterResult, run_encounter
+
+#: The paper's representative body-axis shear range [1/s] (READING-NOTES sec. 8).
+REPRESENTATIVE = (-0.12, 0.15)
+#: The report's closure of the dW/dZ sweeps: 2-D continuity, dU/dX = -dW/dZ.
+CLOSURE = "2d"
+
+
+@dataclass(frozen=True)
+class PathModesStudy:
+    """Frozen lateral modes along an encounter path (``windshear path-modes``)."""
+
+    preset: str
+    airplane: Airplane
+    terms: str
+    result: EncounterResult
+    modes: PathModes
+
+
+def run_path_modes(
+    *,
+    preset: str = "vicroy",
+    model: str = "consistent",
+    aircraft: str | None = None,
+    terms: str | None = None,
+    crossing_height: float | None = None,
+    lateral_offset: float = 0.0,
+    spacing: float = 10.0,
+) -> PathModesStudy:
+    """The lateral modes frozen at every point of the encounter path of ``preset``.
+
+    The earth-axis gradient tensor at each path point (from the encounter) is resolved into
+    the model's axes at its reference attitude; ``terms`` defaults to the model's own set.
+    """
+    plane = airplane(model, aircraft or "twin-jet-landing")
+    terms = check_terms(terms or plane.terms)
+    study = run_encounter(
+        preset=preset,
+        aircraft=plane.aircraft,
+        coefficients=plane.coefficients,
+        crossing_height=crossing_height,
+        lateral_offset=lateral_offset,
+        spacing=spacing,
+    )
+    r = study.result
+    modes = path_modes(
+        plane.model,
+        plane.coefficients,
+        r.G_e,
+        r.time,
+        terms=terms,
+        reference_attitude=plane.reference_attitude,
+    )
+    return PathModesStudy(preset=preset, airplane=plane, terms=terms, result=r, modes=modes)
+
+
+@dataclass(frozen=True)
+class ModelRow:
+    """One model and term set: Dutch-roll damping and roll-root changes [-] over the
+    representative dW/dZ range (2-D closure) and along the encounter path (min, max)."""
+
+    model: str
+    terms: str
+    reference_attitude: str
+    sweep_dutch_roll: tuple[float, float]
+    sweep_roll: tuple[float, float]
+    path_dutch_roll: tuple[float, float]
+    path_roll: tuple[float, float]
+    path_dutch_roll_valid: float
+    identity_residual: float
+
+
+def _span(x) -> tuple[float, float]:
+    return float(np.nanmin(x)), float(np.nanmax(x))
+
+
+def model_rows(
+    path: EncounterResult, *, models=("paper", "consistent"), terms=("paper", "aero", "full")
+) -> tuple[ModelRow, ...]:
+    """The 15-25 % comparison for each model and term set, over the paper's range and
+    along ``path``. ``path_dutch_roll_valid``: share of the path points where the Dutch
+    roll's frozen eigenvalue is valid (:data:`lateral.pathmodes.VALIDITY_FACTOR`), among
+    the strong-gradient points (``|G| >= 0.5 max |G|``)."""
+    values = np.linspace(*REPRESENTATIVE, 55)
+    rows = []
+    for name in models:
+        plane = airplane(name)
+        for t in terms:
+            sw = sweep_gradient(
+                plane.model,
+                plane.coefficients,
+                gradient="W_Z",
+                values=values,
+                closure=CLOSURE,
+                terms=t,
+                reference_attitude=plane.reference_attitude,
+            )
+            ch = mode_changes(sw, plane.model)
+            pm = path_modes(
+                plane.model,
+                plane.coefficients,
+                path.G_e,
+                path.time,
+                terms=t,
+                reference_attitude=plane.reference_attitude,
+            )
+            dr = pm.codes == 0
+            valid = np.any(pm.frozen_valid & dr, axis=1)[pm.strong]
+            rows.append(
+                ModelRow(
+                    model=name,
+                    terms=t,
+                    reference_attitude=str(plane.reference_attitude),
+                    sweep_dutch_roll=_span(ch.dutch_roll_damping),
+                    sweep_roll=_span(ch.roll_root),
+                    path_dutch_roll=_span(pm.dutch_roll_damping_change),
+                    path_roll=_span(pm.roll_root_change),
+                    path_dutch_roll_valid=float(np.mean(valid)),
+                    identity_residual=plane.identities.largest,
+                )
+            )
+    return tuple(rows)

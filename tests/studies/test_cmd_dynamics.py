@@ -1,0 +1,117 @@
+"""The lateral commands with --model, --terms, the Fig. 10 cases, and `windshear path-modes`.
+
+Values are checked against the library computed independently in the test (the same
+airplane through lateral.airplane and lateral.sweep) or against exact statements (trim
+criteria, term-set names); the JSON must carry the model and its units.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from studies.cli import main
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_lateral_consistent_json_has_trim_identities_terms_model(capsys):
+    d = _json(capsys, ["lateral", "--model", "consistent", "--json"])
+    assert d["model"] == "consistent" and d["aircraft"] == "twin-jet-landing"
+    assert d["terms"] == "full"
+    assert d["rate_identity_residual"] < 1e-12  # round-off (tests/lateral/test_airplane.py)
+    t = d["trim"]
+    assert abs(t["C_m"]) < 1e-9 and math.isclose(t["alpha_deg"], 6.0, abs_tol=1e-9)
+    assert 0.0 < t["flap_deg"] < 40.0 and -20.0 < t["elevator_deg"] < 15.0  # travels [R]
+    dr = [e for e, m in zip(d["eigenvalues"], d["modes"], strict=True) if m == "dutch_roll"]
+    assert math.isclose(max(e[1] for e in dr), 1.139, rel_tol=1e-4)  # paper baseline
+    assert set(d["calibration"]["freed"]) <= {"C_Y_beta", "C_l_beta", "C_n_beta", "I_xx", "I_zz"}
+
+
+def test_lateral_paper_json_states_the_inconsistency(capsys):
+    d = _json(capsys, ["lateral", "--json"])
+    assert d["model"] == "paper" and d["terms"] == "paper" and d["trim"] is None
+    assert d["rate_identity_residual"] > 0.25  # C_l_p -0.816 vs the lattice's -0.47
+
+
+def test_sweep_defaults_are_the_report_fig10_and_state_units(capsys):
+    """Default closure 2d (the report's Fig. 10), paper terms; the JSON names the states
+    and the units of A; the eigenvalues equal sweep_gradient's (same airplane) to 1e-12."""
+    from lateral.airplane import paper_airplane
+    from lateral.sweep import sweep_gradient
+
+    d = _json(capsys, ["sweep", "--json"])
+    assert d["closure"] == "2d" and d["terms"] == "paper" and d["couples"]
+    assert d["states"] == ["v", "p", "r", "phi", "psi"]
+    assert d["units"]["states"] == ["m/s", "rad/s", "rad/s", "rad", "rad"]
+    a = paper_airplane()
+    sw = sweep_gradient(
+        a.model, a.coefficients, gradient="W_Z", values=np.linspace(-0.3, 0.3, 13), closure="2d"
+    )
+    got = np.array([[complex(*e) for e in p["eigenvalues"]] for p in d["points"]])
+    for g, w in zip(got, sw.eigenvalues, strict=True):
+        assert np.abs(np.sort_complex(g) - np.sort_complex(w)).max() < 1e-12
+
+
+@pytest.mark.parametrize("terms", ["aero", "full"])
+def test_sweep_terms_aero_and_full_differ_by_the_inertial_terms(capsys, terms):
+    d = _json(capsys, ["sweep", "--terms", terms, "--from", "0.1", "--to", "0.1", "--json"])
+    A = np.array(d["points"][0]["A"])
+    d0 = _json(capsys, ["sweep", "--terms", "aero", "--from", "0.1", "--to", "0.1", "--json"])
+    A0 = np.array(d0["points"][0]["A"])
+    diff = A - A0
+    if terms == "aero":
+        assert np.all(diff == 0.0)
+    else:  # only the side-force row changes: -V_Y v, -V W_X phi, V (U_X - V_Y) psi
+        assert np.all(diff[1:] == 0.0) and np.any(diff[0] != 0.0)
+        V = 125 * 1852 / 3600
+        # 2-D closure at dW/dZ = 0.1: U_X = -0.1, no V_Y, no W_X -> psi term -0.1 V
+        assert math.isclose(diff[0, 4], -0.1 * V, rel_tol=1e-12)
+
+
+def test_modemap_reports_the_four_fig10_cases(capsys):
+    d = _json(capsys, ["modemap", "--n", "31", "--json"])
+    cases = d["fig10_cases"]
+    assert set(cases) == {
+        "aperiodic, stable",
+        "aperiodic, unstable",
+        "oscillatory, stable",
+        "oscillatory, unstable",
+    }
+    assert all(c["spiral_yaw_points"] > 0 for c in cases.values())
+
+
+def test_path_modes_json(capsys):
+    d = _json(capsys, ["path-modes", "--model", "paper", "--spacing", "100", "--json"])
+    assert d["model"] == "paper" and d["terms"] == "paper" and d["preset"] == "vicroy"
+    assert d["n_points"] == len(d["points"]) == 61  # -3000..3000 m every 100 m
+    p = d["points"][0]
+    assert set(p) >= {"time_s", "eigenvalues", "modes", "frozen_valid", "slow_structure"}
+    assert 0.0 <= d["slow_pair_valid_share"] <= 1.0
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["sweep", "--terms", "most"], "invalid choice: 'most'"),
+        (["lateral", "--model", "best"], "invalid choice: 'best'"),
+        (["path-modes", "--crossing-height", "-5"], "must be a finite height > 0 m"),
+        (
+            ["sweep", "--model", "consistent", "--coefficients", "lifting-line"],
+            "applies to --model paper only",
+        ),
+    ],
+)
+def test_bad_input_is_one_line_exit_2(capsys, argv, needle):
+    with pytest.raises(SystemExit) as exc:
+        code = main(argv)
+        raise SystemExit(code)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err
