@@ -13,6 +13,7 @@ it does not, and "qualitative" when the paper gives no number to compare with.
 from __future__ import annotations
 
 from studies.report.coefficients import study_coefficients, study_lifting_line
+from studies.report.dynamics import study_dynamics
 from studies.report.encounter import study_encounter, study_encounter_fin
 from studies.report.lateral import study_lateral
 
@@ -22,4 +23,5 @@ STUDIES = (
     ("encounter", study_encounter),
     ("encounter_fin", study_encounter_fin),
     ("lateral", study_lateral),
+    ("dynamics", study_dynamics),
 )

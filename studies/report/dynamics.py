@@ -1,0 +1,260 @@
+"""One consistent airplane in the dynamics: paper-faithful against consistent, term sets,
+the frozen-path modes and the Fig. 10 cases (issue "one consistent airplane")."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from studies.report.content import Comparison, ReportFigure, Series, StudyOutput
+
+#: The paper's statement on representative shears (READING-NOTES sec. 8).
+PAPER_BAND = (0.15, 0.25)
+
+
+def _linearisation_check(plane) -> float:
+    """Worst relative difference between the analytic Jacobian and central differences of
+    the rigid-body equations, random gradients and attitudes (seeded)."""
+    from lateral.linearise import jacobian, numerical_jacobian
+    from lateral.rigid_body import WindSample, trim
+
+    body = plane.rigid_body(terms="full")
+    tr = trim(body, V=plane.model.condition.V, gamma=math.radians(-3.0))
+    rng = np.random.default_rng(1989)
+    worst = 0.0
+    for _ in range(4):
+        x = tr.x.copy()
+        x[9:12] += rng.uniform(-0.8, 0.8, 3)
+        wind = WindSample(
+            grad_e=rng.normal(scale=0.1, size=(3, 3)), vel_e=rng.normal(scale=5.0, size=3)
+        )
+        A, _ = jacobian(body, x, tr.inputs, wind)
+        A_fd, _ = numerical_jacobian(body, x, tr.inputs, wind)
+        worst = max(worst, float(np.abs(A - A_fd).max() / np.abs(A_fd).max()))
+    return worst
+
+
+def _band_verdict(dr, roll) -> str:
+    peak_dr = max(abs(dr[0]), abs(dr[1]))
+    peak_roll = max(abs(roll[0]), abs(roll[1]))
+    inside = all(PAPER_BAND[0] <= p <= PAPER_BAND[1] for p in (peak_dr, peak_roll))
+    return "reproduced" if inside else "differs"
+
+
+def _pct(span) -> str:
+    return f"{100 * span[0]:+.1f} to {100 * span[1]:+.1f} %"
+
+
+def study_dynamics(options, shared: dict) -> StudyOutput:
+    """The paper-faithful and the consistent model side by side (see module docstring)."""
+    from lateral.airplane import consistent_airplane, paper_airplane
+    from lateral.modemap import STRUCTURES, mode_map, slow_mode_claims
+    from lateral.pathmodes import VALIDITY_FACTOR, path_modes
+    from studies.dynamics import REPRESENTATIVE, model_rows
+    from studies.encounter import run_encounter
+    from studies.report.figures.dynamics import plot_path_modes
+
+    paper, consistent = paper_airplane(), consistent_airplane()
+    path = run_encounter(preset=options.preset, coefficients=consistent.coefficients).result
+    rows = model_rows(path)
+    comps = []
+    comps.append(
+        Comparison(
+            "Rate identities in the lateral model (C_l_p = C_l_v_z - C_l_w_y, ...)",
+            "not stated (the paper's derivatives and shear coefficients are separate)",
+            f"paper-faithful {paper.identities.largest:.3f}; consistent "
+            f"{consistent.identities.largest:.1e}",
+            consistent.identities.largest,
+            f"{paper.identities.largest:.3f}",
+            "qualitative",
+            "largest absolute residual over C_Y, C_l, C_n (p, r) and C_m_q; the consistent "
+            "model takes rates and shear coefficients from one lattice solution [D]",
+        )
+    )
+    tr = consistent.trim
+    comps.append(
+        Comparison(
+            "Landing configuration trimmed on the lattice (C_L = W/qS, C_m = 0)",
+            "C_L 1.71 at 1500 ft, 125 kt (W 85,000 lb, S 980 ft^2) [D]",
+            f"alpha {math.degrees(tr.alpha):.2f} deg, flap {math.degrees(tr.flap):.2f} deg, "
+            f"elevator {math.degrees(tr.elevator):+.2f} deg, C_L {tr.C_L:.4f}, C_m "
+            f"{tr.C_m:.1e}",
+            tr.C_L,
+            f"{tr.residual:.1e}",
+            "by construction",
+            "alpha fixed at the lateral model's 6 deg [A]; flap spans and chords [A] "
+            "(aero/data/twin-jet-landing.avl)",
+        )
+    )
+    worst = _linearisation_check(consistent)
+    comps.append(
+        Comparison(
+            "Analytic linearisation against finite differences of the 6-DOF equations",
+            "(beyond the paper)",
+            f"worst relative difference {worst:.1e} (random gradients and attitudes)",
+            worst,
+            f"{worst:.1e}",
+            "reproduced" if worst < 1e-6 else "differs",
+            "criterion 1e-6 relative; central differences, relative step 1e-6 [D]",
+        )
+    )
+    for r in rows:
+        comps.append(
+            Comparison(
+                f"Dutch-roll damping and roll root, {r.model} model, {r.terms} terms",
+                "15-25 % over representative shear ranges",
+                f"dW/dZ {REPRESENTATIVE[0]:+.2f}..{REPRESENTATIVE[1]:+.2f} 1/s (2-D closure): "
+                f"Dutch roll {_pct(r.sweep_dutch_roll)}, roll {_pct(r.sweep_roll)}; along "
+                f"the path: Dutch roll {_pct(r.path_dutch_roll)}, roll {_pct(r.path_roll)}",
+                max(abs(r.sweep_dutch_roll[0]), abs(r.sweep_dutch_roll[1])),
+                f"peak |change| {100 * max(map(abs, r.sweep_dutch_roll)):.0f} % / "
+                f"{100 * max(map(abs, r.sweep_roll)):.0f} % against 15-25 %",
+                _band_verdict(r.sweep_dutch_roll, r.sweep_roll),
+                "criterion: the peak |change| of both over the paper's body-shear range lies "
+                f"in 15-25 %; reference attitude {r.reference_attitude}; the frozen Dutch "
+                f"roll is valid at {100 * r.path_dutch_roll_valid:.0f} % of the strong-"
+                "gradient path points",
+            )
+        )
+    grid = np.linspace(-0.3, 0.3, 21 if options.fast else 61)
+    claims = {}
+    for t in ("paper", "aero", "full"):
+        mm = mode_map(
+            consistent.model, consistent.coefficients, x=grid, y=grid, closure="2d", terms=t
+        )
+        claims[t] = slow_mode_claims(mm)
+    for k, case in enumerate(STRUCTURES):
+        where = "; ".join(
+            f"{t}: {c.counts[k]} pts, e.g. (W_Z, W_X) = ({c.examples[k, 0]:+.2f}, "
+            f"{c.examples[k, 1]:+.2f})"
+            if c.counts[k]
+            else f"{t}: none"
+            for t, c in claims.items()
+        )
+        found = all(c.counts[k] > 0 for c in claims.values())
+        comps.append(
+            Comparison(
+                f"Fig. 10 case: spiral-yaw mode {case}",
+                "occurs (the mode is aperiodic or oscillatory, stable or unstable)",
+                where,
+                float(sum(c.counts[k] for c in claims.values())),
+                "",
+                "reproduced" if found else "differs",
+                "consistent model, dW/dZ (2-D closure) x dW/dX grid; uncoupled spiral "
+                "divergence (C_l_phi alone) counted apart: "
+                + ", ".join(f"{t} {c.spiral_divergence}" for t, c in claims.items()),
+            )
+        )
+    paths = {}
+    for plane in (paper, consistent):
+        for t in ("paper", "aero", "full"):
+            paths[(plane.name, t)] = path_modes(
+                plane.model,
+                plane.coefficients,
+                path.G_e,
+                path.time,
+                terms=t,
+                reference_attitude=plane.reference_attitude,
+            )
+    pm = paths[("consistent", "full")]
+    slow_valid = float(np.mean(np.all(pm.frozen_valid | (pm.codes < 2), axis=1)[pm.strong]))
+    comps.append(
+        Comparison(
+            "When a frozen eigenvalue means something along the path",
+            "(not discussed: the paper's eigenvalues are for fixed gradients)",
+            f"strong-gradient residence {pm.residence_time:.1f} s; fastest slow-pair time "
+            f"scale {np.min(pm.slow_time[pm.strong]):.1f} s; slow pair valid at "
+            f"{100 * slow_valid:.0f} % of the strong-gradient points",
+            slow_valid,
+            "",
+            "qualitative",
+            f"valid: 1/|lambda| < (|G| / |dG/dt|) / {VALIDITY_FACTOR:g} [A]; the spiral-yaw "
+            "pair's time scales exceed the time the airplane spends in the gradient",
+        )
+    )
+    x_m = path.points_e[:, 0]
+    columns = (
+        ["X_m", "time_s"]
+        + [f"{m}_{t}_dutch_roll_change" for m, t in paths]
+        + [f"{m}_{t}_roll_change" for m, t in paths]
+    )
+    data = np.column_stack(
+        [x_m, path.time]
+        + [p.dutch_roll_damping_change for p in paths.values()]
+        + [p.roll_root_change for p in paths.values()]
+    )
+    table = np.array(
+        [
+            [
+                i,
+                *r.sweep_dutch_roll,
+                *r.sweep_roll,
+                *r.path_dutch_roll,
+                *r.path_roll,
+                r.path_dutch_roll_valid,
+                r.identity_residual,
+            ]
+            for i, r in enumerate(rows)
+        ]
+    )
+    fig = plot_path_modes(paths, x_m)
+    return StudyOutput(
+        title="One consistent airplane in the dynamics",
+        text=(
+            "The paper-faithful model (the paper's calibration of the rate damping, the "
+            "flat-plate lattice's shear coefficients, theta = 0) beside the consistent one "
+            "(twin-jet-landing trimmed on its lattice, every rate, control and shear "
+            "coefficient from that one solution; sideslip derivatives and inertias "
+            "calibrated to the paper's baseline), each with the paper's rolling-moment "
+            "terms, all aerodynamic stiffness terms (aero) and the aerodynamic plus inertial "
+            "wind-rate terms (full). Rows of the model table, in order: "
+            + "; ".join(f"{i}: {r.model}/{r.terms}" for i, r in enumerate(rows))
+            + "."
+        ),
+        figures=(
+            ReportFigure(
+                "path_modes",
+                fig,
+                "Frozen Dutch-roll damping and roll-root changes along the encounter path "
+                f"({options.preset!r}) for both models and the three term sets; shaded: the "
+                "strong-gradient region.",
+            ),
+        ),
+        series=(
+            Series("path_modes", tuple(columns), data),
+            Series(
+                "model_rows",
+                (
+                    "row",
+                    "sweep_dr_min",
+                    "sweep_dr_max",
+                    "sweep_roll_min",
+                    "sweep_roll_max",
+                    "path_dr_min",
+                    "path_dr_max",
+                    "path_roll_min",
+                    "path_roll_max",
+                    "path_dr_valid_share",
+                    "identity_residual",
+                ),
+                table,
+            ),
+        ),
+        comparisons=tuple(comps),
+        inputs={"representative_per_s": list(REPRESENTATIVE), "map_points": len(grid)},
+        notes=(
+            "consistent model: "
+            + ", ".join(
+                f"{n} x {math.exp(v):.3f}"
+                for n, v in zip(
+                    consistent.calibration.freed, consistent.calibration.log_change, strict=True
+                )
+            )
+            + " (calibrated [D]); flap spans, chords, the 25 % MAC c.g. [A]",
+            "the inertial wind-rate terms come from -T dW/dt in the air-relative equations "
+            "(Etkin 1972; Frost and Bowles 1984) [R]; derivation in docs/theory.md",
+            "frozen-path analysis: the earth-axis gradient at each path point, resolved at "
+            "the model's reference attitude, no wind at the c.g. [D]",
+        ),
+    )
