@@ -140,3 +140,88 @@ def test_top_level_help_lists_every_command(capsys):
     out = " ".join(capsys.readouterr().out.split())  # argparse wraps to the terminal width
     for c in COMMANDS:
         assert c.name in out and c.summary in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["coefficients", "--alpha", "five"], "argument --alpha: invalid float value: 'five'"),
+        (["coefficients", "--n-span", "2.5"], "argument --n-span: invalid int value: '2.5'"),
+        (
+            ["coefficients", "--aircraft", "twin-jet", "--geometry", "x.avl"],
+            "not allowed with argument --aircraft",
+        ),
+        (["sweep", "--closure", "bad"], "argument --closure: invalid choice"),
+        (["no-such-command"], "invalid choice: 'no-such-command'"),
+    ],
+)
+def test_usage_errors_are_one_line_and_exit_2(argv, needle, capsys):
+    # Issue 12, item 2: argparse printed six lines of usage instead of the documented line.
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("windshear: error: ") and needle in err
+
+
+def test_ctrl_c_prints_one_line_and_exits_130(monkeypatch, capsys):
+    import studies.cli.coefficients as cli_coefficients
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli_coefficients, "compute", interrupted)
+    assert main(["coefficients"]) == 130
+    assert capsys.readouterr().err == "windshear: interrupted\n"
+
+
+def test_ctrl_c_of_a_real_process_is_one_line_and_writes_nothing(tmp_path):
+    # A real SIGINT into the report while it computes: one line, status 130, no folder.
+    import signal
+    import time
+
+    out = tmp_path / "rep"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "studies", "report", "--fast", "-q", "--out", str(out)],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        text=True,
+        cwd=tmp_path,
+    )
+    time.sleep(3.0)  # into the studies (start-up is ~1-2 s here); not a timing assertion
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("the report finished before the signal arrived (very fast machine)")
+    assert proc.returncode == 130
+    assert err == "windshear: interrupted\n"
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("content", "needle"),
+    [
+        (b"! caf\xe9\nSURFACE\n", "not UTF-8 text (byte 0xe9 on line 1)"),
+        ("SURFACE\n".encode("utf-16"), "UTF-16"),
+        (bytes(range(256)), "not UTF-8 text"),
+    ],
+)
+def test_non_utf8_input_files_are_one_line_errors_naming_the_file(
+    tmp_path, capsys, content, needle
+):
+    path = tmp_path / "bad.avl"
+    path.write_bytes(content)
+    assert main(["coefficients", "--geometry", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"--geometry {path}" in err and needle in err
+    json_path = tmp_path / "bad.json"
+    json_path.write_bytes(content)
+    assert main(["sweep", "--base", str(json_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"--base {json_path}" in err and needle in err
+
+
+def test_a_missing_input_file_names_the_option(tmp_path, capsys):
+    missing = tmp_path / "nosuch.avl"
+    assert main(["coefficients", "--geometry", str(missing)]) == 2
+    assert capsys.readouterr().err == f"windshear: error: --geometry {missing}: no such file\n"

@@ -58,6 +58,13 @@ COMMANDS: tuple[Command, ...] = (
 )
 
 
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (and exit status 2)."""
+
+    def error(self, message: str):
+        self.exit(2, f"windshear: error: {message} (see `{self.prog} --help`)\n")
+
+
 def _selected(argv: Sequence[str]) -> str | None:
     """The sub-command named on the command line (the top-level options take no value)."""
     for token in argv:
@@ -80,7 +87,7 @@ def build_parser(
     load_all : bool
         Load every command's module (for tests and documentation).
     """
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="windshear",
         description=(
             "Aerodynamics and lateral dynamics of airplanes in spatially sheared wind "
@@ -108,8 +115,19 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 
 
 def main(argv: list[str] | None = None) -> int:
-    if argv is None:
-        argv = sys.argv[1:]
+    """Run the ``windshear`` command line; return the exit status.
+
+    0 success; 2 an input or usage error (one line on stderr, ``windshear: error: ...``);
+    130 interrupted (Ctrl-C: one line, clean-up done by the code that was interrupted).
+    """
+    try:
+        return _main(sys.argv[1:] if argv is None else list(argv))
+    except KeyboardInterrupt:
+        print("windshear: interrupted", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str]) -> int:
     parser = build_parser(argv)
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING)

@@ -304,10 +304,15 @@ def _check_args(args) -> None:
 
 def _load(args) -> Aircraft:
     from aero.aircraft import load_aircraft
-    from aero.avl import read_avl
+    from aero.avl import parse_avl
+    from studies.cli.inputs import read_text
 
     if args.geometry is not None:
-        return read_avl(args.geometry, length_unit=UNIT_CHOICES[args.length_unit or "m"])
+        return parse_avl(
+            read_text(args.geometry, "--geometry"),
+            path=str(args.geometry),
+            length_unit=UNIT_CHOICES[args.length_unit or "m"],
+        )
     return load_aircraft(args.aircraft or "twin-jet")
 
 

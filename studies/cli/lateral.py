@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 
@@ -80,10 +79,9 @@ def _roots(A, V) -> dict:
 def _read_tensor(path: str | None, what: str):
     if path is None:
         return None
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise LateralModelError(f"{what} file {path}: cannot read ({exc.strerror})") from exc
+    from studies.cli.inputs import read_text
+
+    text = read_text(path, what)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
