@@ -96,22 +96,30 @@ def test_json_has_the_documented_keys_shapes_and_values(calls, capsys):
     assert doc["aircraft"] == "twin-jet"
     assert doc["rows"] == list(ROWS) and doc["columns"] == list(COLUMNS)
     assert doc["axes"] == "body: x forward, y right, z down"
-    # deg -> rad -> deg round trip: two roundings (2.2e-16 each)
-    assert doc["alpha_deg"] == pytest.approx(6.0, rel=1e-15)
-    assert doc["beta_deg"] == pytest.approx(-2.0, rel=1e-15)
+    # deg -> rad -> deg round trip: two roundings, then the JSON's rounding to 15 digits
+    # removes that noise: exactly the number given.
+    assert doc["alpha_deg"] == 6.0
+    assert doc["beta_deg"] == -2.0
     assert doc["mach"] == 0.2 and doc["n_panels"] == 123
     for key in ("shear", "C", "D", "linearity", "rates", "alpha_beta", "controls", "totals"):
-        np.testing.assert_array_equal(doc[key], getattr(expected, key), err_msg=key)
+        # JSON floats carry 15 significant digits (studies.cli.jsonout): within one unit of
+        # the 15th digit, relative 1e-14 at most.
+        np.testing.assert_allclose(doc[key], getattr(expected, key), rtol=1e-14, err_msg=key)
     assert np.shape(doc["shear"]) == (6, 9) and np.shape(doc["rates"]) == (6, 3)
     assert doc["reference"] == {"S": 91.0, "b": 28.3, "cbar": 3.4, "r_ref": [3.9, 0.0, 0.6]}
     d = doc["derivatives"]
-    assert d["C_L_alpha"] == expected.alpha_beta[0, 0]
-    assert d["C_m_alpha"] == expected.alpha_beta[4, 0]
-    assert d["C_Y_beta"] == expected.alpha_beta[2, 1]
-    assert d["C_l_p"] == expected.rates[3, 0] and d["C_m_q"] == expected.rates[4, 1]
-    assert d["C_n_r"] == expected.rates[5, 2]
-    assert d["C_l_delta_aileron"] == expected.controls[3, 0]
-    assert d["C_m_delta_elevator"] == expected.controls[4, 1]
+    # 15 significant digits, as above
+    assert d["C_L_alpha"] == pytest.approx(expected.alpha_beta[0, 0], rel=1e-14)
+    assert d["C_m_alpha"] == pytest.approx(expected.alpha_beta[4, 0], rel=1e-14)
+    assert d["C_Y_beta"] == pytest.approx(expected.alpha_beta[2, 1], rel=1e-14)
+    for key, value in (
+        ("C_l_p", expected.rates[3, 0]),
+        ("C_m_q", expected.rates[4, 1]),
+        ("C_n_r", expected.rates[5, 2]),
+        ("C_l_delta_aileron", expected.controls[3, 0]),
+        ("C_m_delta_elevator", expected.controls[4, 1]),
+    ):
+        assert d[key] == pytest.approx(value, rel=1e-14), key
     assert any("[C] wing span 93.0 ft" in n for n in doc["notes"])
 
 
@@ -228,7 +236,7 @@ def test_out_twice_replaces_our_files_and_keeps_the_users(calls, tmp_path, capsy
         (["--mach", "1.2"], "--mach must be in"),
         (["--aircraft", "737"], "unknown aircraft '737'"),
         (["--length-unit", "ft"], "--length-unit applies to --geometry"),
-        (["--geometry", "/nonexistent/x.avl"], "No such file"),
+        (["--geometry", "/nonexistent/x.avl"], "--geometry /nonexistent/x.avl: no such file"),
     ],
 )
 def test_bad_input_exits_2_with_a_message(argv, message, calls, capsys):

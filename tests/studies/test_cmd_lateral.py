@@ -99,8 +99,11 @@ def test_modemap_json_and_figures(tmp_path, capsys):
     # the documented defaults: W_Z (x) by W_X (y), -0.3 to 0.3 1/s, no closure
     assert (out["x_name"], out["y_name"], out["closure"]) == ("W_Z", "W_X", "none")
     axis = np.linspace(-0.3, 0.3, 21)
-    np.testing.assert_array_equal(out["x"], axis)
-    np.testing.assert_array_equal(out["y"], axis)
+    # JSON floats carry 15 significant digits: linspace's last-bit noise (0.21000000000000002)
+    # is gone, so within 1e-15 relative of linspace.
+    np.testing.assert_allclose(out["x"], axis, rtol=1e-15, atol=1e-17)
+    np.testing.assert_allclose(out["y"], axis, rtol=1e-15, atol=1e-17)
+    assert out["x"][17] == 0.21
     # every grid point against eig of its own matrix, classified by hand
     model = default_model()
     ref = Reference(S=model.geometry.S, b=model.geometry.b, c=model.geometry.cbar)
