@@ -51,7 +51,7 @@ import numpy as np
 from scipy.special import ellipe, ellipkm1
 
 from aero.errors import WindFieldError
-from aero.wind import WindField, _positive, _scalar, _vector
+from aero.windfield import WindField, _positive, _scalar, _vector
 
 __all__ = ["Vicroy", "OsegueraBowles", "VortexRing"]
 
@@ -108,6 +108,54 @@ class _Axisymmetric(WindField):
 
 def _center(value) -> np.ndarray:
     return _vector(value, (2,), "center", "m")
+
+
+# Taylor coefficients of phi(s) = (1 - exp(-s))/s = sum_n (-1)^n s^n / (n+1)!; below
+# s = 0.5, 20 terms leave a remainder under 0.5^20 / 21! ~ 2e-26.
+_PHI_TAYLOR = np.array([(-1.0) ** n / math.factorial(n + 1) for n in range(20)])
+_PHI_TAYLOR_LIMIT = 0.5
+
+
+def _phi_terms(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``phi(s) = (1 - e^-s)/s`` and ``s phi'``, ``sqrt(s) phi'``, ``s^(3/2) phi''``.
+
+    The radial shape of the Oseguera-Bowles potential (and of a Lamb-Oseen swirl), with
+    the powers of s that keep every product finite and cancellation-free on the axis:
+    closed forms ``s phi' = e^-s - phi`` and ``s^2 phi'' = -s e^-s - 2 s phi'`` for
+    ``s >= 0.5``, the Taylor series below.
+    """
+    s = np.asarray(s, dtype=np.float64)
+    f0 = np.empty_like(s)
+    f1 = np.empty_like(s)
+    f1h = np.empty_like(s)
+    f2h = np.empty_like(s)
+    small = s < _PHI_TAYLOR_LIMIT
+    if np.any(small):
+        x = s[small]
+        a0 = np.zeros_like(x)  # phi
+        a1 = np.zeros_like(x)  # phi'
+        a2 = np.zeros_like(x)  # phi''
+        for n in range(_PHI_TAYLOR.size - 1, -1, -1):  # Horner for the series and its derivatives
+            a2 = a2 * x + 2.0 * a1
+            a1 = a1 * x + a0
+            a0 = a0 * x + _PHI_TAYLOR[n]
+        root = np.sqrt(x)
+        f0[small] = a0
+        f1[small] = x * a1
+        f1h[small] = root * a1
+        f2h[small] = x * root * a2
+    big = ~small
+    if np.any(big):
+        x = s[big]
+        ex = np.exp(-x)
+        phi = -np.expm1(-x) / x
+        xphi1 = ex - phi
+        root = np.sqrt(x)
+        f0[big] = phi
+        f1[big] = xphi1
+        f1h[big] = xphi1 / root
+        f2h[big] = (-x * ex - 2.0 * xphi1) / root
+    return f0, f1, f1h, f2h
 
 
 # ----------------------------------------------------------------------------------------
@@ -200,6 +248,34 @@ class Vicroy(_Axisymmetric):
         """Radius [m] where the downdraft turns into the updraft, ``2^(1/(2 alpha)) r_p``."""
         return 2.0 ** (1.0 / (2.0 * self.alpha)) * self.r_p
 
+    @property
+    def radius(self) -> float:
+        """Horizontal length scale of the potential [m] (``r_p``)."""
+        return self.r_p
+
+    def _radial_shape(self, s):
+        """``F(s)``, ``s F'``, ``sqrt(s) F'``, ``s^(3/2) F''`` of the horizontal potential.
+
+        ``F(s) = E = exp((2 - s^alpha)/(2 alpha))`` with ``s = (r/r_p)^2``; see
+        :class:`aero.cells.EllipticalCell`.
+        """
+        a = self.alpha
+        # Beyond s_cut, E underflows to exactly 0; capping s there keeps every power
+        # finite without changing any result.
+        s = np.minimum(s, (2.0 + 1600.0 * a) ** (1.0 / a))
+        sa = s**a
+        sh = s ** (a - 0.5)  # -> 0 on the axis (alpha > 0.5)
+        E = np.exp((2.0 - sa) / (2.0 * a))
+        return E, -0.5 * sa * E, -0.5 * sh * E, (0.25 * sa - 0.5 * (a - 1.0)) * sh * E
+
+    def _vertical_shape(self, h):
+        """``P(h)``, ``P'(h)``, ``Q(h)`` (``Q' = P``, ``Q(0) = 0``) of the potential form."""
+        zm, c1, c2 = self.z_m, self.c1, self.c2
+        e1 = np.exp(c1 * h / zm)
+        e2 = np.exp(c2 * h / zm)
+        Q = (zm / c1) * np.expm1(c1 * h / zm) - (zm / c2) * np.expm1(c2 * h / zm)
+        return e1 - e2, (c1 * e1 - c2 * e2) / zm, Q
+
     def _cylindrical(self, r, h):
         lam, a, zm, c1, c2 = self.lambda_, self.alpha, self.z_m, self.c1, self.c2
         e1 = np.exp(c1 * h / zm)
@@ -272,6 +348,24 @@ class OsegueraBowles(_Axisymmetric):
                 f"eps must be < z_star, got eps = {self.eps} m, z_star = {self.z_star} m"
             )
         object.__setattr__(self, "center", _center(self.center))
+
+    @property
+    def radius(self) -> float:
+        """Horizontal length scale of the potential [m] (``R``)."""
+        return self.R
+
+    def _radial_shape(self, s):
+        """``F(s)``, ``s F'``, ``sqrt(s) F'``, ``s^(3/2) F''``: ``F = (1 - e^-s)/s``,
+        ``s = (r/R)^2`` (see :class:`aero.cells.EllipticalCell`)."""
+        return _phi_terms(s)
+
+    def _vertical_shape(self, h):
+        """``P(h)``, ``P'(h)``, ``Q(h)`` (``Q' = P``, ``Q(0) = 0``) of the potential form."""
+        zs, eps = self.z_star, self.eps
+        ez = np.exp(-h / zs)
+        ee = np.exp(-h / eps)
+        Q = eps * np.expm1(-h / eps) - zs * np.expm1(-h / zs)
+        return ez - ee, ee / eps - ez / zs, Q
 
     def _cylindrical(self, r, h):
         lam, R, zs, eps = self.lambda_, self.R, self.z_star, self.eps

@@ -50,17 +50,30 @@ def test_every_public_name_is_exported():
 
 @pytest.mark.parametrize("first", ["aero.microburst", "aero.wind"])
 def test_import_order_and_no_heavy_imports(first):
-    # Either module may be imported first (the models are re-exported lazily), and
-    # neither pulls control, casadi or matplotlib (aero is numpy/scipy only).
+    # Either module may be imported first, and neither pulls control, casadi or
+    # matplotlib (aero is numpy/scipy only), nor xarray/dask (an optional extra).
     code = (
         f"import sys, {first}; import aero.wind as w, aero.microburst as m; "
         "assert w.Vicroy is m.Vicroy and w.VortexRing is m.VortexRing; "
         "assert issubclass(m.OsegueraBowles, w.WindField); "
-        "print(','.join(x for x in ('control', 'casadi', 'matplotlib') if x in sys.modules))"
+        "print(','.join(x for x in ('control', 'casadi', 'matplotlib', 'xarray', 'dask') "
+        "if x in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == ""
+
+
+def test_no_import_cycle_between_the_wind_modules():
+    # issue 13: aero.microburst and aero.wind imported each other. Now every model module
+    # builds on aero.windfield only; none of them imports the facade aero.wind.
+    code = (
+        "import sys, aero.microburst, aero.cells, aero.fields, aero.gridded, aero.presets; "
+        "print('aero.wind' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"
 
 
 def test_windfield_is_abstract():
@@ -251,7 +264,10 @@ def test_gridded_validation():
 
 
 def test_preset_names_and_errors():
-    assert PRESETS == ("vicroy", "paper-ranges", "oseguera-bowles")
+    assert PRESETS[:3] == ("vicroy", "paper-ranges", "oseguera-bowles")
+    assert PRESETS[-10:] == tuple(f"tso-c117-{k}" for k in range(1, 11))
+    assert {"elliptical", "translating-crosswind", "cluster", "tilted-ring"} <= set(PRESETS)
+    assert len(set(PRESETS)) == len(PRESETS)
     assert wind.DEFAULT_PRESET == PRESETS[0]
     with pytest.raises(WindFieldError, match="vicroy, paper-ranges, oseguera-bowles"):
         get_preset("dfw")
@@ -263,6 +279,7 @@ def test_preset_names_and_errors():
     for name in PRESETS:
         preset = get_preset(name)
         assert isinstance(preset.field, WindField)
+        assert preset.category in ("paper surrogate", "certification case", "non-axisymmetric")
         for value, unit, status in preset.parameters.values():
             assert math.isfinite(value) and isinstance(unit, str) and status in "CRAJD"
         assert preset.parameters["crossing_height"][0] == preset.crossing_height
