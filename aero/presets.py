@@ -19,7 +19,7 @@ from aero.units import FT
 from aero.windfield import WindField, _scalar
 
 #: Categories of the presets.
-CATEGORIES = ("paper surrogate", "certification case", "non-axisymmetric")
+CATEGORIES = ("paper surrogate", "certification case", "non-axisymmetric", "user field")
 
 
 @dataclass(frozen=True, eq=False)

@@ -26,6 +26,8 @@ This module is the public face of the wind side; the pieces live below it:
   :class:`TiltedRing` (a tilted ring with its ground image);
 - :mod:`aero.gridded`: :class:`GriddedWind` (NPZ) and :func:`open_gridded` (CF netCDF
   or Zarr, lazy, through the optional xarray/Dask extra);
+- :mod:`aero.hazard`: the F-factor hazard index (:func:`f_factor`, its 1-km
+  :func:`f_factor_average`, :data:`F_FACTOR_ALERT`);
 - :mod:`aero.presets`: the named encounter cases (:class:`WindPreset`, :data:`PRESETS`,
   :func:`get_preset`, :func:`preset_catalogue`).
 
@@ -40,7 +42,8 @@ from __future__ import annotations
 
 from aero.cells import EllipticalCell, TiltedRing
 from aero.fields import AmbientWind, LinearWind, Superposed, Swirl, Translating, UniformWind
-from aero.gridded import GriddedWind, open_gridded, read_wind_file
+from aero.gridded import CFGriddedWind, GriddedWind, open_gridded, read_wind_file
+from aero.hazard import F_FACTOR_ALERT, f_factor, f_factor_average
 from aero.microburst import OsegueraBowles, Vicroy, VortexRing
 from aero.presets import DEFAULT_PRESET, PRESETS, WindPreset, get_preset, preset_catalogue
 from aero.windfield import SPEED_OF_SOUND, WindField
@@ -60,6 +63,7 @@ __all__ = [
     "EllipticalCell",
     "TiltedRing",
     "GriddedWind",
+    "CFGriddedWind",
     "open_gridded",
     "read_wind_file",
     "WindPreset",
@@ -67,4 +71,7 @@ __all__ = [
     "DEFAULT_PRESET",
     "get_preset",
     "preset_catalogue",
+    "F_FACTOR_ALERT",
+    "f_factor",
+    "f_factor_average",
 ]

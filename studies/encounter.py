@@ -23,7 +23,9 @@ import numpy as np
 from aero.checks import finite_number
 from aero.coefficients import AeroCoefficients
 from aero.errors import StudyError
+from aero.hazard import F_FACTOR_ALERT, f_factor, f_factor_average
 from aero.units import KT
+from aero.windfield import WindField
 from studies.allocation import (
     Allocation,
     PaperAuthority,
@@ -88,11 +90,11 @@ def _number(value, name: str, unit: str) -> float:
     return finite_number(value, name, unit, StudyError)
 
 
-def _read_only(value, shape_tail: tuple[int, ...], name: str) -> np.ndarray:
+def _read_only(value, shape_tail: tuple[int, ...], name: str, *, finite=True) -> np.ndarray:
     arr = np.array(value, dtype=np.float64)
     if arr.shape[arr.ndim - len(shape_tail) :] != shape_tail:
         raise StudyError(f"{name} must end in shape {shape_tail}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if finite and not np.all(np.isfinite(arr)):
         raise StudyError(f"{name} contains NaN or infinity")
     arr.setflags(write=False)
     return arr
@@ -189,6 +191,9 @@ class GlidePath:
         Euler angles of the airplane, held fixed along the path (the paper: zero yaw,
         pitch and roll). ``psi`` is independent of ``heading``: a nonzero difference is a
         crab angle.
+    time_offset : float [s], keyword, default 0
+        Time of the wind field when the airplane is abeam the centre (``s = 0``); a
+        translating cell is where its ``t = 0`` position says at that moment.
 
     Raises
     ------
@@ -201,7 +206,9 @@ class GlidePath:
     With ``d`` the distance flown from the window start, the ground-track coordinate is
     ``s = start + d cos(gamma)``, the height ``h = crossing_height - s tan(gamma)`` and the
     inertial velocity ``V_i = ground_speed (cos chi, sin chi, tan gamma)`` in NED axes
-    (chi = heading).
+    (chi = heading). The field is evaluated at ``t = time_offset + s / ground_speed``.
+    ``crossing_height`` may be negative when the window ends before the point abeam the
+    centre (a path that lands short of it); the path itself must stay above ground.
     """
 
     crossing_height: float
@@ -216,6 +223,7 @@ class GlidePath:
     phi: float = 0.0
     theta: float = 0.0
     psi: float = 0.0
+    time_offset: float = 0.0
 
     def __post_init__(self):
         units = {
@@ -230,6 +238,7 @@ class GlidePath:
             "phi": "rad",
             "theta": "rad",
             "psi": "rad",
+            "time_offset": "s",
         }
         for name, unit in units.items():
             object.__setattr__(self, name, _number(getattr(self, name), name, unit))
@@ -238,8 +247,6 @@ class GlidePath:
             raise StudyError(f"center must be 2 finite numbers (X, Y) in m, got {self.center!r}")
         center.setflags(write=False)
         object.__setattr__(self, "center", center)
-        if self.crossing_height < 0.0:
-            raise StudyError(f"crossing_height must be >= 0 m, got {self.crossing_height} m")
         if abs(self.gamma) >= math.radians(30.0):
             raise StudyError(f"gamma must be within +-30 deg (0.5236 rad), got {self.gamma} rad")
         if self.ground_speed <= 0.0:
@@ -295,6 +302,10 @@ class GlidePath:
     def T(self) -> np.ndarray:
         """(3, 3) earth-to-body direction cosines of the fixed attitude."""
         return earth_to_body(self.phi, self.theta, self.psi)
+
+    def field_time(self, s) -> np.ndarray:
+        """Time of the wind field [s] at ground-track coordinate ``s`` [m]."""
+        return self.time_offset + np.asarray(s, dtype=np.float64) / self.ground_speed
 
     def sample(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Sample the path.
@@ -366,6 +377,13 @@ class EncounterResult:
         (C_L, C_D, C_Y, C_l, C_m, C_n), Eq. 11 at the local alpha and V.
     coefficients : AeroCoefficients
         The shear coefficients used.
+    wind_rate_e : (n, 3) array [m/s^2]
+        Local rate of the wind at the path points, ``dW/dt`` at fixed points (zero for a
+        steady field).
+    f_factor : (n,) array [-]
+        The F-factor hazard index ``(1/g) dW_x/dt - w/V`` (:func:`aero.hazard.f_factor`).
+    f_factor_1km : (n,) array [-]
+        Its 1-km centred path average; NaN within 500 m of the window's ends.
 
     Notes
     -----
@@ -392,6 +410,9 @@ class EncounterResult:
     beta0: float
     increments: np.ndarray
     coefficients: AeroCoefficients
+    wind_rate_e: np.ndarray
+    f_factor: np.ndarray
+    f_factor_1km: np.ndarray
 
     def __post_init__(self):
         n = np.shape(self.d)[0] if np.ndim(self.d) == 1 else -1
@@ -410,9 +431,12 @@ class EncounterResult:
             "alpha": (),
             "beta": (),
             "increments": (6,),
+            "wind_rate_e": (3,),
+            "f_factor": (),
+            "f_factor_1km": (),
         }
         for name, tail in tails.items():
-            arr = _read_only(getattr(self, name), tail, name)
+            arr = _read_only(getattr(self, name), tail, name, finite=name != "f_factor_1km")
             if arr.shape != (n,) + tail:
                 raise StudyError(f"{name} must have shape {(n,) + tail}, got {arr.shape}")
             object.__setattr__(self, name, arr)
@@ -439,6 +463,17 @@ class EncounterResult:
     def delta_alpha(self) -> np.ndarray:
         """(n,) aerodynamic change of angle of attack ``alpha - alpha0`` [rad]."""
         return self.alpha - self.alpha0
+
+    @property
+    def peak_f_factor(self) -> float:
+        """Largest F-factor along the path [-]."""
+        return float(self.f_factor.max())
+
+    @property
+    def peak_f_factor_1km(self) -> float:
+        """Largest 1-km average F-factor [-] (NaN if the window is shorter than 1 km)."""
+        avg = self.f_factor_1km[np.isfinite(self.f_factor_1km)]
+        return float(avg.max()) if avg.size else math.nan
 
     def ranges(self) -> Ranges:
         """Extremes along the path in the paper's units (compare with ``PAPER_RANGES``)."""
@@ -476,12 +511,16 @@ def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: Glide
     -----
     Along the path (one vectorised pass):
 
-        W_e, G_e = field(X_e)
+        W_e, G_e = field(X_e, t),  dW/dt = field.time_derivative(X_e, t)
         v_b = T (V_i - W_e),  V = |v_b|,  alpha = atan2(w_b, u_b),  beta = asin(v_b/V)
         G_b = T G_e T^T
         dC_X = (alpha C + D)[X, :] . vec(G_b) * l_X / (2 V)          (Eq. 11)
 
-    with ``l_X = cbar`` for C_L, C_D, C_m and ``b`` for C_Y, C_l, C_n. The gradients are
+    with ``l_X = cbar`` for C_L, C_D, C_m and ``b`` for C_Y, C_l, C_n, and the F-factor
+    ``F = t_h.(G_e V_i + dW/dt)/g + W/V`` (:func:`aero.hazard.f_factor`) with its 1-km
+    average. A :class:`aero.windfield.WindField` is evaluated at the field time of
+    :meth:`GlidePath.field_time`; another object only needs ``evaluate(points_e)`` and is
+    taken as steady. The gradients are
     taken at the moment reference point (the paper's shear origin); the increments use
     the linear-in-alpha model at the local alpha and true airspeed, and neglect the
     dependence on beta (the paper's coefficients are for beta = 0).
@@ -498,7 +537,13 @@ def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: Glide
     if not isinstance(path, GlidePath):
         raise StudyError(f"path must be a GlidePath, got {type(path).__name__}")
     d, s, points_e = path.sample()
-    wind_e, G_e = wind_field.evaluate(points_e)
+    if isinstance(wind_field, WindField):
+        t_field = path.field_time(s)
+        wind_e, G_e = wind_field.evaluate(points_e, t_field)
+        wind_rate_e = wind_field.time_derivative(points_e, t_field)
+    else:  # any object with evaluate(points_e): a steady field
+        wind_e, G_e = wind_field.evaluate(points_e)
+        wind_rate_e = np.zeros(points_e.shape)
     wind_e = np.asarray(wind_e, dtype=np.float64)
     G_e = np.asarray(G_e, dtype=np.float64)
     n = points_e.shape[0]
@@ -517,6 +562,7 @@ def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: Glide
     G_b = rotate_gradient(G_e, T)
     increments = coefficients.increments(G_b, V, alpha)
     speed = float(np.linalg.norm(v_inertial_e))
+    F = f_factor(wind_e, G_e, wind_rate_e, v_inertial_e, V)
     return EncounterResult(
         path=path,
         d=d,
@@ -535,11 +581,21 @@ def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: Glide
         beta0=float(beta0),
         increments=increments,
         coefficients=coefficients,
+        wind_rate_e=wind_rate_e,
+        f_factor=F,
+        f_factor_1km=f_factor_average(d, F),
     )
 
 
 # ---------------------------------------------------------------------------------------
 # the study as the report and the command line run it
+
+#: Where the F-factor alert threshold comes from (its status as in shared/reference).
+F_FACTOR_ALERT_SOURCE = (
+    "1-km average F-factor of 0.105: the reactive-alerting level of TSO-C117a as quoted in "
+    "secondary sources [R, not checked against the TSO]; hazard begins at about 0.1-0.15 "
+    "(Proctor, Hinton and Bowles 2000) [R]"
+)
 
 #: The paper's peak control-authority percentages (Vicroy 1989, Figs. 6-7).
 PAPER_PEAK_ROLL_PCT = 9.0
@@ -624,8 +680,16 @@ class EncounterStudy:
                 "rolling or yawing moment (use a lateral offset; the paper's 9 % needs one, or "
                 "a field that is not axisymmetric along its path)"
             )
+        peak_f_1km = self.result.peak_f_factor_1km
         return {
             "ranges": self.result.ranges().as_dict(),
+            "peak_f_factor": self.result.peak_f_factor,
+            "peak_f_factor_1km": peak_f_1km if math.isfinite(peak_f_1km) else None,
+            "f_factor_alert": F_FACTOR_ALERT,
+            "f_factor_alert_exceeded": bool(
+                math.isfinite(peak_f_1km) and peak_f_1km >= F_FACTOR_ALERT
+            ),
+            "f_factor_alert_source": F_FACTOR_ALERT_SOURCE,
             "peak_roll_authority_pct": self.authority.peak_roll_pct,
             "peak_elevator_authority_pct": self.authority.peak_elevator_pct,
             "peak_allocation_fraction": peak_t if math.isfinite(peak_t) else None,
@@ -686,6 +750,8 @@ class EncounterStudy:
         data += list(r.G_e.reshape(-1, 9).T) + list(r.G_b.reshape(-1, 9).T)
         cols += [f"d{row}" for row in ROWS]
         data += list(r.increments.T)
+        cols += ["f_factor", "f_factor_1km"]
+        data += [r.f_factor, r.f_factor_1km]
         cols += ["roll_authority_pct", "elevator_authority_pct", "allocation_fraction"]
         data += [self.authority.roll_pct, self.authority.elevator_pct, alloc.t]
         cols += ["feasible", "reachable"]
@@ -700,6 +766,28 @@ class EncounterStudy:
         return tuple(cols), np.stack(data, axis=1)
 
 
+def _wind_preset(preset: str, wind_file, crossing_height):
+    """The named preset, or a gridded file wrapped as a preset of category "user field"."""
+    from aero.wind import WindPreset, get_preset, read_wind_file
+
+    if wind_file is None:
+        return get_preset(preset)
+    if crossing_height is None:
+        raise StudyError(
+            f"a wind file ({wind_file}) needs the crossing height over its origin "
+            "(--crossing-height M)"
+        )
+    field = read_wind_file(wind_file)
+    return WindPreset(
+        name=str(wind_file),
+        field=field,
+        crossing_height=crossing_height,
+        description=f"gridded wind field read from {wind_file}",
+        parameters={"crossing_height": (float(crossing_height), "m", "A")},
+        category="user field",
+    )
+
+
 def run_encounter(
     *,
     preset: str = "vicroy",
@@ -711,6 +799,8 @@ def run_encounter(
     n_span: int | None = None,
     coefficients: AeroCoefficients | None = None,
     solver: str | None = None,
+    wind_file=None,
+    time_offset: float = 0.0,
 ) -> EncounterStudy:
     """The paper's approach encounter with both control-authority measures (Figs. 4-7).
 
@@ -735,6 +825,12 @@ def run_encounter(
         used through their linear-in-alpha model, so any reference alpha is valid.
     solver : str or None, keyword
         CasADi conic plugin of the allocation (None: first available).
+    wind_file : path-like or None, keyword
+        A gridded wind field (``.npz``, netCDF ``.nc`` or Zarr ``.zarr``, see
+        :func:`aero.gridded.read_wind_file`) instead of a preset; then
+        ``crossing_height`` is required and the path is the default +-3 km window.
+    time_offset : float [s], keyword, default 0
+        Field time when the airplane is abeam the centre (moves a translating cell).
 
     Returns
     -------
@@ -753,11 +849,17 @@ def run_encounter(
     the glide angle (3 deg); the coefficients are computed there and evaluated along the
     path at the local alpha through ``alpha C + D`` (Eq. 10).
     """
-    from aero.wind import get_preset
-
-    wind = get_preset(preset)
+    wind = _wind_preset(preset, wind_file, crossing_height)
     height = wind.crossing_height if crossing_height is None else crossing_height
-    path = GlidePath(crossing_height=height, spacing=spacing, lateral_offset=lateral_offset)
+    start, end = wind.window
+    path = GlidePath(
+        crossing_height=height,
+        spacing=spacing,
+        lateral_offset=lateral_offset,
+        start=start,
+        end=end,
+        time_offset=time_offset,
+    )
     if coefficients is None:
         from aero.aircraft import load_aircraft
         from aero.solver import compute_coefficients

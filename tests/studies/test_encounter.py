@@ -461,3 +461,50 @@ def test_paper_ranges_preset_updraft_edge_matches_the_paper():
     assert r.alpha_change_deg[1] == pytest.approx(
         -PAPER_RANGES.alpha_change_deg[0], abs=ALPHA_BAND_DEG
     )
+
+
+# ---------------------------------------------------------------- F-factor and moving cells
+
+
+def test_encounter_f_factor_of_a_linear_shear_by_hand():
+    # U = a X (a tailwind growing along the northbound track), W = w_d down: F = V_g a/g +
+    # w_d / V along the whole path (Bowles' F-factor; aero.hazard has the general tests).
+    a, w_d = 0.004, 2.5
+    field = LinearField([0.0, 0.0, w_d], [[a, 0, 0], [0, 0, 0], [0, 0, 0]])
+    path = GlidePath(crossing_height=400.0, spacing=50.0)
+    res = compute_encounter(field, symmetric_coefficients(), path=path)
+    g0 = 9.80665
+    np.testing.assert_allclose(res.f_factor, path.ground_speed * a / g0 + w_d / res.V, rtol=1e-13)
+    # the 1-km average: NaN within 500 m of either end, finite inside
+    inside = (res.d >= 500.0 - 1e-6) & (res.d <= res.d[-1] - 500.0 + 1e-6)
+    assert np.all(np.isfinite(res.f_factor_1km[inside]))
+    assert np.all(np.isnan(res.f_factor_1km[~inside]))
+    assert res.peak_f_factor == pytest.approx(res.f_factor.max())
+    assert np.all(res.wind_rate_e == 0.0)  # a plain object with evaluate(): steady
+
+
+def test_encounter_sees_a_translating_cell_move():
+    wind = pytest.importorskip("aero.wind")
+    ob = wind.OsegueraBowles(lambda_=0.156, R=300.0, z_star=633.0, eps=95.0)
+    c = np.array([0.0, 10.0])
+    moving = wind.Translating(ob, translation=c)
+    path = GlidePath(crossing_height=227.0, spacing=100.0, time_offset=12.0)
+    res = compute_encounter(moving, symmetric_coefficients(), path=path)
+    # at field time t = 12 s + s / V_g the cell's centre is at c t: the steady cell
+    # evaluated at the points shifted back by c t gives the same wind, bit for bit
+    t = 12.0 + res.s / path.ground_speed
+    shifted = res.points_e - np.column_stack([c[0] * t, c[1] * t, np.zeros_like(t)])
+    vel, G = ob.evaluate(shifted)
+    assert np.array_equal(res.wind_e, vel) and np.array_equal(res.G_e, G)
+    # abeam the centre (s = 0) the cell is 120 m east of the track: a cross-track wind
+    k = int(np.argmin(np.abs(res.s)))
+    assert res.wind_e[k, 1] < -1.0  # outflow from a centre to the east blows west
+    assert np.abs(res.wind_rate_e).max() > 1e-3
+
+
+def test_glide_path_may_end_short_of_the_centre():
+    # A certification case whose core lies beyond touchdown: the path ends on the
+    # ground before it, its height over the core would be negative.
+    path = GlidePath(crossing_height=-16.0, start=-3000.0, end=-305.8, spacing=100.0)
+    _, _, pts = path.sample()
+    assert -pts[:, 2].min() >= 0.0
