@@ -604,7 +604,12 @@ def open_gridded(path, *, max_block_nodes: int = 4_000_000) -> CFGriddedWind:
         raise WindFieldError(f"{path}: no such file or directory")
     try:
         if os.path.isdir(path) or path.rstrip("/").endswith(".zarr"):
-            ds = xr.open_zarr(path, chunks={})
+            # consolidated metadata when the store has it (Zarr 2), plain otherwise (Zarr
+            # 3 has none), without xarray's fallback warning
+            try:
+                ds = xr.open_zarr(path, chunks={}, consolidated=True)
+            except (KeyError, ValueError, FileNotFoundError):
+                ds = xr.open_zarr(path, chunks={}, consolidated=False)
         else:
             ds = xr.open_dataset(path, chunks={}, mask_and_scale=True)
     except (OSError, ValueError, TypeError, KeyError) as exc:
