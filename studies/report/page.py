@@ -1,0 +1,244 @@
+"""The report: every study on the built-in defaults, one self-contained HTML page.
+
+``build_report`` runs the studies of :mod:`studies.report.sections` in order, each of which
+returns a :class:`StudyOutput` (figures, CSV series, paper-vs-project comparisons). The
+target folder is checked before any study runs; the page, the PNG and CSV files and
+``manifest.json`` are rendered in memory and written only when every study succeeded, each
+file atomically, through :class:`studies.report.folder.OutputFolder` (which never replaces
+or removes a file the report did not write).
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import hashlib
+import html
+import io
+import platform
+import time
+from collections.abc import Sequence
+from importlib import metadata, resources
+from pathlib import Path
+
+from aero.errors import StudyError
+from studies.report.content import (
+    ReportOptions,
+    ReportResult,
+    Series,
+    Study,
+    StudyOutput,
+)
+from studies.report.figures.render import png_bytes
+from studies.report.folder import OutputFolder
+
+#: Data files whose hashes go into the manifest: (package, file name pattern).
+DATA_PACKAGES = ("aero", "lateral", "studies")
+
+
+def csv_text(series: Series) -> str:
+    """The series as CSV text (a header row, then ``repr`` of every float: round-trip exact)."""
+    buf = io.StringIO(newline="")
+    writer = csv.writer(buf)
+    writer.writerow(series.columns)
+    writer.writerows([repr(float(v)) for v in row] for row in series.rows)
+    return buf.getvalue()
+
+
+def data_file_hashes() -> dict[str, str]:
+    """sha256 of every shipped input data file, keyed by package/file."""
+    out: dict[str, str] = {}
+    for pkg in DATA_PACKAGES:
+        root = resources.files(pkg) / "data"
+        if not root.is_dir():
+            continue
+        for entry in sorted(root.iterdir(), key=lambda e: e.name):
+            if entry.is_file():
+                out[f"{pkg}/data/{entry.name}"] = hashlib.sha256(entry.read_bytes()).hexdigest()
+    return out
+
+
+def versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for dist in ("windshear", "numpy", "scipy", "control", "casadi", "matplotlib"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
+
+
+def _show(value) -> str:
+    """An input value for the page: floats to 6 significant figures."""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def render_html(studies: Sequence[StudyOutput], figures_png: dict[str, bytes], opts) -> str:
+    """The self-contained page: figures inlined as base64 PNG, the comparison table."""
+    esc = html.escape
+    fast_note = " (fast: coarse lattice and sweeps)" if opts.fast else ""
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        "<title>windshear report: Vicroy (1989) reproduced</title>",
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;"
+        "line-height:1.45}table{border-collapse:collapse;font-size:0.9em}"
+        "td,th{border:1px solid #bbb;padding:3px 6px;vertical-align:top}"
+        "th{background:#eee}figure{margin:1.5em 0}img{max-width:100%;height:auto}"
+        "figcaption{font-size:0.9em;color:#333}.reproduced{color:#060}"
+        ".differs{color:#a40}.qualitative{color:#045}.by-construction{color:#555}"
+        "</style></head><body>",
+        "<h1>Effect of spatial wind gradients on airplane aerodynamics: reproduction</h1>",
+        "<p>D. D. Vicroy, J. Aircraft, 1989, reproduced by the <code>windshear</code> toolkit. "
+        f"Aircraft <code>{esc(opts.aircraft)}</code>, microburst preset "
+        f"<code>{esc(opts.preset)}</code>{fast_note}."
+        " Every number below was computed by this run; the paper's are quoted beside them.</p>",
+        "<h2>Paper vs this project</h2>",
+        "<p>Sections: "
+        + " | ".join(
+            f'<a href="#study-{i}">{esc(study.title)}</a>' for i, study in enumerate(studies)
+        )
+        + "</p>",
+        '<table id="comparison"><tr><th>item</th><th>paper</th><th>this project</th>'
+        "<th>difference</th><th>verdict</th><th>reason</th></tr>",
+    ]
+    for study in studies:
+        for c in study.comparisons:
+            parts.append(
+                f"<tr><td>{esc(c.item)}</td><td>{esc(c.paper)}</td>"
+                f'<td data-value="{c.value!r}">{esc(c.ours)}</td><td>{esc(c.difference)}</td>'
+                f'<td class="{c.verdict.replace(" ", "-")}">{c.verdict}</td>'
+                f"<td>{esc(c.reason)}</td></tr>"
+            )
+    parts.append("</table>")
+    for i, study in enumerate(studies):
+        parts.append(f'<h2 id="study-{i}">{esc(study.title)}</h2><p>{esc(study.text)}</p>')
+        if study.notes:
+            items = "".join(f"<li>{esc(n)}</li>" for n in study.notes)
+            parts.append(
+                f"<p><small>Assumptions and data status:</small></p><ul><small>{items}</small></ul>"
+            )
+        if study.inputs:
+            items = "; ".join(f"{esc(str(k))} = {esc(_show(v))}" for k, v in study.inputs.items())
+            parts.append(f"<p><small>Inputs: {items}</small></p>")
+        for fig in study.figures:
+            data = base64.b64encode(figures_png[fig.stem]).decode("ascii")
+            parts.append(
+                f'<figure id="{esc(fig.stem)}"><img alt="{esc(fig.stem)}" '
+                f'src="data:image/png;base64,{data}"><figcaption>{esc(fig.caption)} '
+                f'(<a href="{esc(fig.stem)}.png">PNG</a>)</figcaption></figure>'
+            )
+        if study.series:
+            links = ", ".join(
+                f'<a href="{esc(s.stem)}.csv">{esc(s.stem)}.csv</a>' for s in study.series
+            )
+            parts.append(f"<p><small>Data: {links}</small></p>")
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+#: Key written into every manifest (besides the output folder's own mark), kept so that
+#: readers of earlier reports' manifests find it.
+MANIFEST_MARKER = "windshear_report"
+
+
+def _render_files(outputs, options, *, progress: bool) -> dict[str, bytes | str]:
+    """Every file of the report (PNGs, CSVs, the page) by name, in memory."""
+    from tqdm import tqdm
+
+    figures = [fig for study in outputs for fig in study.figures]
+    series = [s for study in outputs for s in study.series]
+    bar = tqdm(
+        total=len(figures) + len(series) + 1,
+        desc="writing",
+        unit="file",
+        disable=not progress,
+    )
+    files: dict[str, bytes | str] = {}
+    pngs: dict[str, bytes] = {}
+    with bar:
+        for fig in figures:
+            if fig.stem in pngs:
+                raise StudyError(f"two figures share the file name {fig.stem!r}")
+            bar.set_postfix_str(f"{fig.stem}.png")
+            pngs[fig.stem] = png_bytes(fig.figure)
+            files[f"{fig.stem}.png"] = pngs[fig.stem]
+            bar.update()
+        for s in series:
+            if f"{s.stem}.csv" in files:
+                raise StudyError(f"two series share the file name {s.stem!r}")
+            files[f"{s.stem}.csv"] = csv_text(s)
+            bar.update()
+        bar.set_postfix_str("index.html")
+        files["index.html"] = render_html(outputs, pngs, options)
+        bar.update()
+    return files
+
+
+def build_report(
+    out_dir,
+    *,
+    options: ReportOptions | None = None,
+    studies: Sequence[tuple[str, Study]] | None = None,
+    progress: bool = True,
+) -> ReportResult:
+    """Run the studies and write the report to ``out_dir`` (atomically).
+
+    Parameters
+    ----------
+    out_dir : path
+        Target folder: new, empty, or an earlier report (whose own files are replaced; other
+        files in it are kept).
+    options : ReportOptions
+    studies : sequence of (name, callable), optional
+        Defaults to :data:`studies.report.sections.STUDIES`. Each callable takes the
+        options and a shared dict (results of earlier studies, keyed by study name) and
+        returns a StudyOutput.
+    progress : bool
+        Show a progress bar on the terminal (stderr).
+
+    Returns
+    -------
+    ReportResult
+    """
+    from tqdm import tqdm
+
+    if options is None:
+        options = ReportOptions()
+    if studies is None:
+        from studies.report.sections import STUDIES
+
+        studies = STUDIES
+    target = OutputFolder.prepare(Path(out_dir), "report")
+    shared: dict = {}
+    outputs: list[StudyOutput] = []
+    wall: dict[str, float] = {}
+    started = time.perf_counter()
+    bar = tqdm(studies, desc="windshear report", unit="study", disable=not progress)
+    for name, study in bar:
+        bar.set_postfix_str(name)
+        t0 = time.perf_counter()
+        outputs.append(study(options, shared))
+        wall[name] = time.perf_counter() - t0
+    bar.close()
+    wall["total"] = time.perf_counter() - started
+    files = _render_files(outputs, options, progress=progress)
+    wall["writing"] = time.perf_counter() - started - wall["total"]
+    wall["total"] += wall["writing"]
+    manifest = {
+        MANIFEST_MARKER: True,
+        "versions": versions(),
+        "inputs": {
+            "aircraft": options.aircraft,
+            "preset": options.preset,
+            "fast": options.fast,
+            **{s.title: s.inputs for s in outputs if s.inputs},
+        },
+        "wall_time_s": wall,
+        "data_files_sha256": data_file_hashes(),
+        "comparisons": [c.__dict__ for s in outputs for c in s.comparisons],
+    }
+    target.write(files, manifest=manifest)
+    return ReportResult(path=target.path / "index.html", studies=tuple(outputs), wall_times=wall)
