@@ -1,8 +1,10 @@
 """`windshear encounter`: the approach through a microburst and the control authority.
 
-Runs :func:`studies.encounter.run_encounter` and prints the ranges and peak authority
-percentages beside the paper's; ``--json`` prints the machine-readable summary instead;
-``--out DIR`` writes the figures (PNG) and ``encounter.csv`` with every along-path series.
+Runs :func:`studies.encounter.run_encounter` and prints the ranges, the F-factor and the
+peak authority percentages beside the paper's; ``--json`` prints the machine-readable
+summary instead; ``--out DIR`` writes the figures (PNG) and ``encounter.csv`` with every
+along-path series. ``--list-presets`` lists the wind presets; ``--wind FILE`` flies a
+gridded field (netCDF, Zarr or NPZ) instead.
 """
 
 from __future__ import annotations
@@ -27,7 +29,31 @@ def register(subparsers) -> None:
             "allocation)."
         ),
     )
-    p.add_argument("--preset", default="vicroy", help="wind preset (default: vicroy)")
+    p.add_argument(
+        "--preset",
+        default=None,
+        help="wind preset (default: vicroy; --list-presets shows them all)",
+    )
+    p.add_argument(
+        "--list-presets",
+        action="store_true",
+        help="list the wind presets, one per line (with --json: names and parameters), and exit",
+    )
+    p.add_argument(
+        "--wind",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="a gridded wind field instead of a preset: FILE.nc (CF netCDF), FILE.zarr or "
+        "FILE.npz; needs --crossing-height",
+    )
+    p.add_argument(
+        "--time-offset",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="wind-field time when abeam the centre [s] (moves a translating cell; default 0)",
+    )
     p.add_argument("--aircraft", default="twin-jet", help="configuration (default: twin-jet)")
     p.add_argument(
         "--crossing-height",
@@ -82,6 +108,14 @@ def _format(summary: dict) -> str:
         f"{pair(pr['alpha_change_deg']):>20s}",
         f"{'body-axis shear [1/s]':28s}{pair(r['shear_per_s']):>22s}   "
         f"{pair(pr['shear_per_s']):>20s}",
+        f"{'peak F-factor [-]':28s}{summary['peak_f_factor']:22.3f}   {'':>20s}",
+        f"{'peak 1-km F-factor [-]':28s}"
+        + (
+            f"{summary['peak_f_factor_1km']:22.3f}"
+            if summary["peak_f_factor_1km"] is not None
+            else f"{'(path < 1 km)':>22s}"
+        )
+        + f"   {'alert ' + format(summary['f_factor_alert'], 'g'):>20s}",
         f"{'peak roll authority [%]':28s}{summary['peak_roll_authority_pct']:22.2f}   "
         f"{paper['peak_roll_authority_pct']:20.1f}",
         f"{'peak elevator authority [%]':28s}{summary['peak_elevator_authority_pct']:22.2f}   "
@@ -139,10 +173,27 @@ def write_outputs(study, out) -> list[Path]:
     return out.write(dict(zip(OUT_FILES, contents, strict=True)))
 
 
+def _list_presets(as_json: bool) -> str:
+    from aero.wind import preset_catalogue
+    from studies.cli.jsonout import dumps
+
+    presets = preset_catalogue()
+    if as_json:
+        return dumps({"presets": [p.as_dict() for p in presets]})
+    return "\n".join(p.name for p in presets)
+
+
 def run(args) -> int:
     """Entry point of ``windshear encounter``."""
     from studies.cli.jsonout import dumps
     from studies.encounter import run_encounter
+
+    if args.list_presets:
+        print(_list_presets(args.json))
+        return 0
+    if args.wind is not None and args.preset is not None:
+        raise StudyError("--wind and --preset exclude each other: give one wind field")
+    from aero.wind import DEFAULT_PRESET
 
     if args.spacing is not None and not args.spacing > 0.0:
         raise StudyError(f"--spacing must be > 0 m, got {args.spacing} m")
@@ -157,13 +208,15 @@ def run(args) -> int:
         # Checked before the encounter runs: a bad --out costs nothing and writes nothing.
         folder = OutputFolder.prepare(args.out, "encounter", names=OUT_FILES)
     study = run_encounter(
-        preset=args.preset,
+        preset=DEFAULT_PRESET if args.preset is None else args.preset,
         aircraft=args.aircraft,
         crossing_height=args.crossing_height,
         spacing=args.spacing,
         lateral_offset=args.lateral_offset,
         n_chord=args.n_chord,
         n_span=args.n_span,
+        wind_file=args.wind,
+        time_offset=args.time_offset,
     )
     summary = study.summary()
     if args.out is not None:

@@ -172,7 +172,12 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
 
         for number, name in enumerate(PRESETS):
             other = get_preset(name)
-            path = GlidePath(crossing_height=other.crossing_height, spacing=r0.path.spacing)
+            path = GlidePath(
+                crossing_height=other.crossing_height,
+                spacing=r0.path.spacing,
+                start=other.window[0],
+                end=other.window[1],
+            )
             rr = compute_encounter(other.field, on_axis.coefficients, path=path).ranges()
             preset_rows.append([number, *rr.tas_kt, *rr.shear_per_s, *rr.alpha_change_deg])
             if name == "paper-ranges" and name != preset.name:

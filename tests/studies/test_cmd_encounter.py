@@ -361,3 +361,93 @@ def test_out_never_replaces_a_file_of_the_user(stand_in_solver, capsys, tmp_path
     assert err.count("\n") == 1 and "not written by windshear" in err
     assert (mine / "encounter.csv").read_text() == "my data"
     assert sorted(p.name for p in mine.iterdir()) == ["encounter.csv"]
+
+
+# ---------------------------------------------------------------- presets, F-factor, files
+
+
+def test_cli_lists_the_presets(capsys):
+    assert main(["encounter", "--list-presets"]) == 0
+    assert capsys.readouterr().out.split() == list(wind.PRESETS)
+    assert main(["encounter", "--list-presets", "--json"]) == 0
+    listed = json.loads(capsys.readouterr().out)["presets"]
+    assert [p["name"] for p in listed] == list(wind.PRESETS)
+    tso = next(p for p in listed if p["name"] == "tso-c117-3")
+    assert tso["category"] == "certification case"
+    # the quoted case 3: R = 2070 ft, u_max = 58.4 ft/s, z_m = 131 ft, status [R]
+    assert tso["parameters"]["R"] == {"value": 2070 * 0.3048, "unit": "m", "status": "R"}
+    assert "secondary" in tso["description"]
+    kinds = {p["category"] for p in listed}
+    assert kinds == {"paper surrogate", "certification case", "non-axisymmetric"}
+
+
+def test_cli_json_has_the_f_factor(stand_in_solver, capsys):
+    assert main(["encounter", "--preset", "tso-c117-10", "--spacing", "20", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["f_factor_alert"] == 0.105
+    assert "TSO-C117a" in out["f_factor_alert_source"]
+    # independent F along the case's path: F = V_g dU/dX / g + W / V on the northbound,
+    # wings-level path (T = I), steady field
+    p = wind.get_preset("tso-c117-10")
+    n = int((p.window[1] - p.window[0]) / math.cos(GLIDE) / 20.0 + 1e-9) + 1
+    s = p.window[0] + np.arange(n) * 20.0 * math.cos(GLIDE)
+    pts = np.stack([s, np.zeros(n), -(p.crossing_height - s * math.tan(GLIDE))], 1)
+    vel, grad = p.field.evaluate(pts)
+    v_i = np.array([V_GROUND, 0.0, V_GROUND * math.tan(GLIDE)])
+    V = np.linalg.norm(v_i - vel, axis=1)
+    F = (grad[:, 0, :] @ v_i) / 9.80665 + vel[:, 2] / V
+    # the same arithmetic in another order: 1e-12
+    assert out["peak_f_factor"] == pytest.approx(F.max(), rel=1e-12)
+    assert out["peak_f_factor_1km"] >= out["f_factor_alert"]  # a certification case alerts
+    assert out["f_factor_alert_exceeded"] is True
+    assert out["n_points"] == n
+
+
+def test_cli_flies_a_netcdf_field(stand_in_solver, capsys, tmp_path):
+    xr = pytest.importorskip("xarray")
+    vic = wind.get_preset("vicroy")
+    north = np.arange(-3100.0, 3101.0, 25.0)
+    east = np.arange(-200.0, 201.0, 25.0)
+    alt = np.arange(0.0, 801.0, 10.0)
+    N, E, H = np.meshgrid(north, east, alt, indexing="ij")
+    vel = vic.field.velocity(np.stack([N, E, -H], axis=-1))
+    names = (("u", 1, 1.0, "eastward_wind"), ("v", 0, 1.0, "northward_wind"))
+    data = {
+        k: (("y", "x", "z"), sign * vel[..., i], {"standard_name": sn, "units": "m s-1"})
+        for k, i, sign, sn in names + (("w", 2, -1.0, "upward_air_velocity"),)
+    }
+    coords = {
+        "y": ("y", north, {"axis": "Y", "units": "m"}),
+        "x": ("x", east, {"axis": "X", "units": "m"}),
+        "z": ("z", alt, {"axis": "Z", "units": "m", "positive": "up"}),
+    }
+    path = tmp_path / "vicroy.nc"
+    xr.Dataset(data, coords=coords).to_netcdf(path, engine="h5netcdf")
+    argv = ["encounter", "--wind", str(path), "--crossing-height", "512", "--spacing", "50"]
+    assert main([*argv, "--json"]) == 0
+    grid = json.loads(capsys.readouterr().out)
+    assert main(["encounter", "--spacing", "50", "--json"]) == 0
+    exact = json.loads(capsys.readouterr().out)
+    assert grid["preset"]["name"] == str(path)
+    # a 25 m x 10 m grid of the analytic field: airspeeds agree to the interpolation error
+    # (|u''| h^2 / 8 ~ 0.1 m/s, 0.2 kt) and the F-factor to that of the gradient (a few %)
+    for end in ("min", "max"):
+        assert grid["ranges"]["tas_kt"][end] == pytest.approx(
+            exact["ranges"]["tas_kt"][end], abs=0.2
+        )
+    assert grid["peak_f_factor"] == pytest.approx(exact["peak_f_factor"], rel=0.05)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--wind", "missing.nc", "--crossing-height", "500"], "missing.nc: no such file"),
+        (["--wind", "wind.grib", "--crossing-height", "500"], "unknown wind file type"),
+        (["--wind", "x.nc"], "crossing height"),
+        (["--wind", "x.nc", "--preset", "vicroy"], "exclude each other"),
+    ],
+)
+def test_cli_bad_wind_file_exits_2(stand_in_solver, capsys, argv, message, tmp_path):
+    assert main(["encounter", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("windshear: error:") and message in err and err.count("\n") == 1
