@@ -1,0 +1,227 @@
+"""What a campaign records for each case, one registry entry per number.
+
+Each :class:`Metric` is a function of a :class:`CaseRun`, which computes the stages of one
+case lazily (the encounter, the paper's authority, the allocation), so a campaign that
+asks only for coefficient peaks never solves an allocation. Adding a metric is adding one
+entry to :data:`METRICS`. Metrics that the project cannot compute yet are listed in
+:data:`PENDING` with what they wait for; asking for one is an error, never a made-up
+number.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from aero.errors import StudyError
+from studies.campaign.parameters import GAMMA, WINDOW, CaseSetup
+
+
+@dataclass(frozen=True, eq=False)
+class CaseRun:
+    """The computed stages of one case (each computed on first use and kept).
+
+    Parameters
+    ----------
+    setup : CaseSetup
+        Wind field, path and configuration.
+    coefficients : aero.coefficients.AeroCoefficients
+        Shear and control coefficients of the configuration (shared by its cases).
+    controls : studies.allocation.ControlSet
+        Control set of the configuration (shared by its cases).
+    spacing : float [m]
+        Output spacing along the path.
+    """
+
+    setup: CaseSetup
+    coefficients: object
+    controls: object
+    spacing: float
+
+    @functools.cached_property
+    def encounter(self):
+        """:class:`studies.encounter.EncounterResult` along the case's fixed path."""
+        from studies.encounter import GlidePath, compute_encounter
+
+        path = GlidePath(
+            crossing_height=self.setup.crossing_height,
+            gamma=GAMMA,
+            lateral_offset=self.setup.lateral_offset,
+            start=-WINDOW,
+            end=WINDOW,
+            spacing=self.spacing,
+        )
+        return compute_encounter(self.setup.field, self.coefficients, path=path)
+
+    @functools.cached_property
+    def demand(self) -> np.ndarray:
+        """(n, 3) moment increments ``(dC_l, dC_m, dC_n)`` along the path."""
+        from studies.allocation import moment_increments
+
+        return moment_increments(self.encounter.increments)
+
+    @functools.cached_property
+    def authority(self):
+        """:class:`studies.allocation.PaperAuthority` (the paper's percentages)."""
+        from studies.allocation import paper_authority
+
+        return paper_authority(self.demand, self.controls)
+
+    @functools.cached_property
+    def allocation(self):
+        """:class:`studies.allocation.Allocation`, LP stage only (``t`` is the same)."""
+        from studies.allocation import allocate
+
+        # unique=False: the fractions t come from the LP alone; the uniqueness QP only
+        # picks among equal-t deflections, which the campaign does not record.
+        return allocate(self.demand, self.controls, unique=False)
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One number recorded per case.
+
+    Attributes
+    ----------
+    name : str
+        Variable name in the results.
+    unit : str
+        Unit (SI; ``%`` for the paper's percentages, ``-`` for fractions).
+    description : str
+    fn : callable ``(CaseRun) -> float``
+    """
+
+    name: str
+    unit: str
+    description: str
+    fn: Callable
+
+
+def _peak_increment(row: str):
+    def fn(run: CaseRun) -> float:
+        from aero.coefficients import ROWS
+
+        return float(np.max(np.abs(run.encounter.increments[:, ROWS.index(row)])))
+
+    return fn
+
+
+def _peak_alpha_change(run: CaseRun) -> float:
+    return float(np.max(np.abs(run.encounter.delta_alpha)))
+
+
+#: The registry of available metrics, in the order the results list them.
+METRICS: tuple[Metric, ...] = (
+    Metric(
+        "peak_roll_authority_pct",
+        "%",
+        "largest |dC_l| along the path over the roll authority (aileron + spoiler + "
+        "rudder), the paper's measure (Fig. 6)",
+        lambda run: run.authority.peak_roll_pct,
+    ),
+    Metric(
+        "peak_elevator_authority_pct",
+        "%",
+        "largest |dC_m| along the path over the elevator authority, the paper's measure (Fig. 7)",
+        lambda run: run.authority.peak_elevator_pct,
+    ),
+    Metric(
+        "peak_allocation_fraction",
+        "-",
+        "largest uniform travel fraction that cancels dC_l, dC_m, dC_n together (inf where "
+        "a demand is out of the controls' reach)",
+        lambda run: run.allocation.peak_fraction,
+    ),
+    Metric(
+        "n_infeasible",
+        "-",
+        "number of path points whose allocation needs more than full travel",
+        lambda run: float(run.allocation.n_infeasible),
+    ),
+    *(
+        Metric(
+            f"peak_d{row}",
+            "-",
+            f"largest |d{row}| due to the gradients along the path (Eq. 11)",
+            _peak_increment(row),
+        )
+        for row in ("C_L", "C_D", "C_Y", "C_l", "C_m", "C_n")
+    ),
+    Metric(
+        "peak_shear",
+        "1/s",
+        "largest |G_b[i, j]| of the body-axis gradient tensor along the path",
+        lambda run: float(np.max(np.abs(run.encounter.G_b))),
+    ),
+    Metric(
+        "min_airspeed",
+        "m/s",
+        "lowest true airspeed along the fixed path",
+        lambda run: float(np.min(run.encounter.V)),
+    ),
+    Metric(
+        "peak_alpha_change",
+        "rad",
+        "largest |alpha - alpha0| along the path",
+        _peak_alpha_change,
+    ),
+)
+
+#: Metric names in registry order.
+METRIC_NAMES: tuple[str, ...] = tuple(m.name for m in METRICS)
+
+
+@dataclass(frozen=True)
+class PendingMetric:
+    """A metric the campaign will record once the engine it needs is on main.
+
+    Attributes
+    ----------
+    name : str
+    needs : str
+        What it waits for.
+    """
+
+    name: str
+    needs: str
+
+
+#: Metrics the issue asks for that no engine on this branch computes yet.
+PENDING: tuple[PendingMetric, ...] = (
+    PendingMetric("peak_f_factor", "the F-factor of the non-axisymmetric wind work (issue 10)"),
+    PendingMetric("peak_f_factor_1km", "the F-factor of the non-axisymmetric wind work (issue 10)"),
+    PendingMetric(
+        "dutch_roll_damping_change",
+        "the frozen-path eigenvalues of the consistent dynamics (issue 8)",
+    ),
+    PendingMetric("roll_root_change", "the frozen-path eigenvalues (issue 8)"),
+    PendingMetric("peak_bank", "the six-degree-of-freedom simulation (issue 9)"),
+    PendingMetric("peak_glide_path_deviation", "the six-degree-of-freedom simulation (issue 9)"),
+    PendingMetric("peak_control_fraction", "the six-degree-of-freedom simulation (issue 9)"),
+)
+
+
+def metric(name: str) -> Metric:
+    """The registry entry ``name``.
+
+    Raises
+    ------
+    aero.errors.StudyError
+        A pending metric (the message says what it waits for) or an unknown name (the
+        message lists the valid ones).
+    """
+    for m in METRICS:
+        if m.name == name:
+            return m
+    for p in PENDING:
+        if p.name == name:
+            raise StudyError(f"metric {name!r} is not available yet: it needs {p.needs}")
+    raise StudyError(f"unknown metric {name!r}; valid: {', '.join(METRIC_NAMES)}")
+
+
+def evaluate(run: CaseRun, names: tuple[str, ...]) -> np.ndarray:
+    """The metrics ``names`` of one case, as a float64 vector in that order."""
+    return np.array([float(metric(name).fn(run)) for name in names], dtype=np.float64)

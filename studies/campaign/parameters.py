@@ -1,0 +1,301 @@
+"""The parameters a campaign can vary, one registry entry each.
+
+A case is a tuple of values, one per entry of :data:`PARAMETERS` in registry order. Each
+entry knows its unit, its valid values, its default and how it changes the *case setup*
+(:class:`CaseSetup`: wind preset and field, crossing height, track offset, configuration);
+the entries are applied in registry order, so an entry may rely on those before it (the
+``preset`` entry comes first: it chooses the field that the scale factors then change).
+
+Adding a parameter is adding one :class:`Parameter` to :data:`PARAMETERS` (and, if it
+changes the wind field in a new way, the function that does it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from aero.errors import StudyError
+
+#: Ground-track half-window of every campaign path [m] (the encounter's default, +-3 km).
+WINDOW = 3000.0
+
+#: Glide-path angle of every campaign path [rad] (the paper's 3 deg).
+GAMMA = math.radians(3.0)
+
+#: Lowest crossing height that keeps the whole +-3 km window above the ground [m].
+MIN_CROSSING_HEIGHT = WINDOW * math.tan(GAMMA)
+
+
+@dataclass(frozen=True, eq=False)
+class CaseSetup:
+    """What one case flies through and with what (built by :func:`case_setup`).
+
+    Attributes
+    ----------
+    preset : aero.wind.WindPreset
+        The named preset the field starts from.
+    field : aero.wind.WindField
+        The wind field after every parameter was applied.
+    crossing_height : float [m]
+        Height of the glide path abeam the microburst centre.
+    lateral_offset : float [m]
+        Track offset from the microburst axis (positive: centre to the left).
+    aircraft : str
+        Configuration name (``aero.aircraft.AIRCRAFT_NAMES``).
+    """
+
+    preset: object
+    field: object
+    crossing_height: float
+    lateral_offset: float
+    aircraft: str
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One design parameter of a campaign.
+
+    Attributes
+    ----------
+    name : str
+        Name in the spec's ``[parameters]`` table and in the results (a coordinate).
+    unit : str
+        Unit of its values (SI; ``"-"`` for factors, ``""`` for names).
+    description : str
+        What it is, in one sentence.
+    default : float, str or None
+        Value when the spec does not name the parameter; None: resolved by
+        ``resolve_default`` from the values before it.
+    choices : callable or None
+        For a named (categorical) parameter: returns the valid names. None: a number.
+    lower, upper : float
+        Valid numeric values ``lower <= x <= upper`` (``lower_open``: ``lower < x``).
+    apply : callable ``(CaseSetup, value) -> CaseSetup``
+        How the value changes the case.
+    configuration : bool
+        True if the value selects the lattice configuration (the lattice work is done
+        once per distinct configuration and shared by its cases).
+    resolve_default : callable or None
+        ``(dict of the case's named values) -> value`` when ``default`` is None (e.g. the
+        preset's crossing height).
+    """
+
+    name: str
+    unit: str
+    description: str
+    default: float | str | None
+    apply: Callable
+    choices: Callable | None = None
+    lower: float = -math.inf
+    upper: float = math.inf
+    lower_open: bool = False
+    configuration: bool = False
+    resolve_default: Callable | None = None
+
+    @property
+    def categorical(self) -> bool:
+        """True for a parameter whose values are names."""
+        return self.choices is not None
+
+    def check(self, value):
+        """The value, validated (a number as float, a name as str).
+
+        Raises
+        ------
+        aero.errors.StudyError
+            A value of the wrong kind, a name not in ``choices()`` (the message lists the
+            valid ones) or a number outside ``[lower, upper]``.
+        """
+        if self.categorical:
+            valid = self.choices()
+            if not isinstance(value, str) or value not in valid:
+                raise StudyError(
+                    f"parameter {self.name}: unknown value {value!r}; valid: {', '.join(valid)}"
+                )
+            return value
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise StudyError(f"parameter {self.name} must be a number, got {value!r}")
+        x = float(value)
+        low_ok = x > self.lower if self.lower_open else x >= self.lower
+        if not (math.isfinite(x) and low_ok and x <= self.upper):
+            lo = "(" if self.lower_open else "["
+            raise StudyError(
+                f"parameter {self.name} must be in {lo}{self.lower:g}, {self.upper:g}] "
+                f"{self.unit}, got {value!r}"
+            )
+        return x
+
+
+# ----------------------------------------------------------------------------------------
+# how the scale factors change each microburst model
+
+#: Per wind model: the fields a scale factor multiplies, as ``(field, exponent)`` pairs.
+#: ``strength`` scales the velocity (the peak outflow at fixed geometry), ``size`` the
+#: horizontal lengths at fixed peak outflow, ``height`` the vertical lengths.
+_SCALING: dict[str, dict[str, tuple[tuple[str, float], ...]]] = {
+    # u_r peaks at u_m (lambda is derived from u_m and r_p)
+    "Vicroy": {
+        "strength": (("u_m", 1.0),),
+        "size": (("r_p", 1.0),),
+        "height": (("z_m", 1.0),),
+    },
+    # u_r ~ lambda R f(r/R) F(h/z*, eps/z*): the peak outflow scales with lambda R
+    "OsegueraBowles": {
+        "strength": (("lambda_", 1.0),),
+        "size": (("R", 1.0), ("lambda_", -1.0)),
+        "height": (("z_star", 1.0), ("eps", 1.0)),
+    },
+    # the induced velocity scales with Gamma / R_ring (its peak also depends on Z_ring / R_ring)
+    "VortexRing": {
+        "strength": (("Gamma", 1.0),),
+        "size": (("R_ring", 1.0), ("r_core", 1.0), ("Gamma", 1.0)),
+        "height": (("Z_ring", 1.0),),
+    },
+}
+
+
+def _scale(kind: str):
+    def apply(setup: CaseSetup, value: float) -> CaseSetup:
+        if value == 1.0:
+            return setup
+        model = type(setup.field).__name__
+        if model not in _SCALING:
+            raise StudyError(
+                f"parameter {kind}_scale: the wind model {model} of preset "
+                f"{setup.preset.name!r} has no {kind} scaling; scalable: {', '.join(_SCALING)}"
+            )
+        changes = {
+            name: getattr(setup.field, name) * value**power for name, power in _SCALING[model][kind]
+        }
+        field = dataclasses.replace(setup.field, **changes)
+        return dataclasses.replace(setup, field=field)
+
+    return apply
+
+
+@functools.cache
+def _preset(name: str):
+    from aero.wind import get_preset
+
+    return get_preset(name)
+
+
+def _preset_names() -> tuple[str, ...]:
+    from aero.wind import PRESETS
+
+    return tuple(PRESETS)
+
+
+def _aircraft_names() -> tuple[str, ...]:
+    from aero.aircraft import AIRCRAFT_NAMES
+
+    return tuple(AIRCRAFT_NAMES)
+
+
+def _apply_preset(setup: CaseSetup, value: str) -> CaseSetup:
+    p = _preset(value)
+    return dataclasses.replace(setup, preset=p, field=p.field, crossing_height=p.crossing_height)
+
+
+#: The registry, in the order the entries are applied (and the coordinates are listed).
+PARAMETERS: tuple[Parameter, ...] = (
+    Parameter(
+        "aircraft",
+        "",
+        "configuration flown (lattice computed once per configuration)",
+        "twin-jet",
+        apply=lambda s, v: dataclasses.replace(s, aircraft=v),
+        choices=_aircraft_names,
+        configuration=True,
+    ),
+    Parameter(
+        "preset",
+        "",
+        "named wind preset the field starts from (aero.wind.PRESETS)",
+        "vicroy",
+        apply=_apply_preset,
+        choices=_preset_names,
+    ),
+    Parameter(
+        "strength_scale",
+        "-",
+        "factor on the preset's velocity scale (its peak outflow at fixed geometry)",
+        1.0,
+        apply=_scale("strength"),
+        lower=0.0,
+        upper=10.0,
+        lower_open=True,
+    ),
+    Parameter(
+        "size_scale",
+        "-",
+        "factor on the preset's horizontal lengths (radius) at fixed peak outflow",
+        1.0,
+        apply=_scale("size"),
+        lower=0.0,
+        upper=10.0,
+        lower_open=True,
+    ),
+    Parameter(
+        "height_scale",
+        "-",
+        "factor on the preset's vertical lengths (outflow height or ring altitude)",
+        1.0,
+        apply=_scale("height"),
+        lower=0.0,
+        upper=10.0,
+        lower_open=True,
+    ),
+    Parameter(
+        "crossing_height_m",
+        "m",
+        "height of the 3 deg path abeam the microburst centre (default: the preset's)",
+        None,
+        apply=lambda s, v: dataclasses.replace(s, crossing_height=v),
+        lower=MIN_CROSSING_HEIGHT,
+        upper=5000.0,
+        resolve_default=lambda values: _preset(values["preset"]).crossing_height,
+    ),
+    Parameter(
+        "lateral_offset_m",
+        "m",
+        "track offset from the microburst axis, positive with the centre to the left",
+        0.0,
+        apply=lambda s, v: dataclasses.replace(s, lateral_offset=v),
+        lower=-20000.0,
+        upper=20000.0,
+    ),
+)
+
+#: Parameter names in registry order.
+PARAMETER_NAMES: tuple[str, ...] = tuple(p.name for p in PARAMETERS)
+
+
+def parameter(name: str) -> Parameter:
+    """The registry entry ``name`` (StudyError listing the valid names if unknown)."""
+    for p in PARAMETERS:
+        if p.name == name:
+            return p
+    raise StudyError(f"unknown parameter {name!r}; valid: {', '.join(PARAMETER_NAMES)}")
+
+
+def case_setup(values: tuple) -> CaseSetup:
+    """Build a case from its parameter values (one per :data:`PARAMETERS`, in order).
+
+    Raises
+    ------
+    aero.errors.StudyError
+        Wrong number of values; any value the entries refuse.
+    """
+    if len(values) != len(PARAMETERS):
+        raise StudyError(f"a case needs {len(PARAMETERS)} values, got {len(values)}")
+    setup = CaseSetup(
+        preset=None, field=None, crossing_height=math.nan, lateral_offset=0.0, aircraft=""
+    )
+    for p, v in zip(PARAMETERS, values, strict=True):
+        setup = p.apply(setup, v)
+    return setup
