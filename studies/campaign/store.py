@@ -4,7 +4,10 @@ Layout (an xarray Dataset; open it with :func:`open_results`):
 
 - dimension ``case``; coordinate ``case`` (0..n-1) and one coordinate per design
   parameter (``aircraft``, ``preset``, ``strength_scale`` ...), with its unit;
-- one float64 variable per metric (NaN until its chunk is done), with its unit;
+- ``metrics`` (float64, ``case`` x ``metric``; NaN until its chunk is done), with the
+  coordinate ``metric`` (names) and per-metric ``units`` and ``description`` coordinates
+  (one array, so a chunk is one write; :func:`open_results` splits it into one variable
+  per metric);
 - ``case_status`` (int8 per case): 0 not computed, 1 done, 2 refused by the engines
   (metrics NaN, see the log);
 - ``chunk_done`` (int8 per chunk): 1 once every value of that chunk is on disk;
@@ -61,10 +64,20 @@ def template(design: Design):
     for p, col in zip(PARAMETERS, design.columns, strict=True):
         values = col.astype(object) if p.categorical else col
         coords[p.name] = ("case", values, {"units": p.unit, "description": p.description})
-    data = {}
-    for name in spec.metrics:
-        m = metric(name)
-        data[name] = ("case", np.full(n, np.nan), {"units": m.unit, "description": m.description})
+    names = spec.metrics
+    coords["metric"] = ("metric", np.array(names, dtype=object))
+    coords["metric_units"] = ("metric", np.array([metric(m).unit for m in names], dtype=object))
+    coords["metric_description"] = (
+        "metric",
+        np.array([metric(m).description for m in names], dtype=object),
+    )
+    data = {
+        "metrics": (
+            ("case", "metric"),
+            np.full((n, len(names)), np.nan),
+            {"description": "per-case metrics (NaN until computed)"},
+        )
+    }
     data["case_status"] = (
         "case",
         np.zeros(n, dtype=np.int8),
@@ -110,7 +123,8 @@ class CampaignStore:
         self.path = path
         self.design = design
         self._group = zarr.open_group(str(path), mode="r+", zarr_format=3)
-        self._metrics = tuple(self._group[name] for name in design.spec.metrics)
+        self._metrics = self._group["metrics"]
+        self._n_metrics = len(design.spec.metrics)
         self._status = self._group["case_status"]
         self._done = self._group["chunk_done"]
 
@@ -136,13 +150,12 @@ class CampaignStore:
         """
         start, stop = self.design.chunk(k)
         values = np.asarray(values, dtype=np.float64)
-        if values.shape != (stop - start, len(self._metrics)):
+        if values.shape != (stop - start, self._n_metrics):
             raise StudyError(
-                f"chunk {k}: expected values of shape {(stop - start, len(self._metrics))}, "
+                f"chunk {k}: expected values of shape {(stop - start, self._n_metrics)}, "
                 f"got {values.shape}"
             )
-        for j, arr in enumerate(self._metrics):
-            arr[start:stop] = values[:, j]
+        self._metrics[start:stop, :] = values
         self._status[start:stop] = np.asarray(status, dtype=np.int8)
         self._done[k : k + 1] = np.ones(1, dtype=np.int8)
 
@@ -188,8 +201,11 @@ def _create(path: Path, design: Design) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.parent / f".{path.name}.creating-{uuid.uuid4().hex[:8]}"
     chunk = design.spec.chunk_size
-    encoding = {name: {"chunks": (chunk,)} for name in (*design.spec.metrics, "case_status")}
-    encoding["chunk_done"] = {"chunks": (1,)}
+    encoding = {
+        "metrics": {"chunks": (chunk, len(design.spec.metrics))},
+        "case_status": {"chunks": (chunk,)},
+        "chunk_done": {"chunks": (1,)},
+    }
     try:
         ds.to_zarr(str(tmp), mode="w-", consolidated=False, zarr_format=3, encoding=encoding)
         # rename is atomic, and refuses a non-empty directory that appeared meanwhile
@@ -200,7 +216,10 @@ def _create(path: Path, design: Design) -> None:
 
 
 def open_results(path, *, load: bool = True):
-    """The results of a campaign store as an xarray Dataset.
+    """The results of a campaign store as an xarray Dataset, one variable per metric.
+
+    The design parameters are coordinates along ``case``; each metric variable carries its
+    ``units`` and ``description``; ``case_status`` and ``chunk_done`` say what is on disk.
 
     Parameters
     ----------
@@ -218,5 +237,22 @@ def open_results(path, *, load: bool = True):
     path = Path(path)
     if not path.is_dir() or _read_hash(path) is None:
         raise StudyError(f"{path} is not a campaign store")
-    ds = xr.open_zarr(str(path), consolidated=False)
-    return ds.load() if load else ds
+    raw = xr.open_zarr(str(path), consolidated=False)
+    if load:
+        raw = raw.load()
+    table = raw["metrics"]
+    out = xr.Dataset(coords={k: v for k, v in raw.coords.items() if "metric" not in v.dims})
+    for j, name in enumerate(raw["metric"].values):
+        var = table.isel(metric=j, drop=True).drop_vars(
+            [c for c in table.coords if "metric" in table[c].dims or c == "metric"],
+            errors="ignore",
+        )
+        var.attrs = {
+            "units": str(raw["metric_units"].values[j]),
+            "description": str(raw["metric_description"].values[j]),
+        }
+        out[str(name)] = var
+    out["case_status"] = raw["case_status"]
+    out["chunk_done"] = raw["chunk_done"]
+    out.attrs.update(raw.attrs)
+    return out

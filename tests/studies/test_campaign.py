@@ -1,0 +1,380 @@
+"""Campaign spec, design, parameters, metrics and store (serial; no cluster here)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from aero.errors import StudyError
+from studies.campaign import build_design, case_setup, open_results, parse_spec, run_campaign
+from studies.campaign.parameters import MIN_CROSSING_HEIGHT, PARAMETER_NAMES
+from studies.campaign.spec import load_spec
+
+# coarse lattice and path: every number below is compared like with like, so resolution
+# does not matter, only speed
+LATTICE = {"n_chord": 2, "n_span": 6}
+
+
+def spec_dict(**campaign):
+    base = {"design": "lhs", "samples": 6, "seed": 7, "spacing_m": 100.0, "chunk_size": 2}
+    base.update(campaign)
+    return {
+        "campaign": base,
+        "lattice": dict(LATTICE),
+        "parameters": {
+            "strength_scale": {"range": [0.5, 1.5]},
+            "lateral_offset_m": {"range": [0.0, 600.0]},
+        },
+    }
+
+
+# ---------------------------------------------------------------------------------------
+# bad input: one-line StudyErrors naming what is wrong
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        (lambda d: d["parameters"].update(wingspan={"value": 1.0}), "unknown parameter 'wingspan'"),
+        (
+            lambda d: d["parameters"].update(strength_scale={"range": [1.2, 1.2]}),
+            "empty range",
+        ),
+        (
+            lambda d: d["parameters"].update(size_scale={"start": 2.0, "stop": 1.0, "num": 3}),
+            "empty range",
+        ),
+        (lambda d: d["campaign"].update(samples=-3), "samples must be >= 1"),
+        (
+            lambda d: d["parameters"].update(size_scale={"start": 1, "stop": 2, "num": -1}),
+            "num must be >= 1",
+        ),
+        (lambda d: d["campaign"].update(chunk_size=0), "chunk_size must be >= 1"),
+        (lambda d: d["campaign"].update(design="sobol"), "unknown design 'sobol'"),
+        (lambda d: d["campaign"].pop("seed"), "needs a seed"),
+        (lambda d: d["campaign"].update(metrics=["peak_f_factor"]), "not available yet"),
+        (lambda d: d["campaign"].update(metrics=["peak_fun"]), "unknown metric 'peak_fun'"),
+        (
+            lambda d: d["parameters"].update(aircraft={"values": ["concorde"]}),
+            "unknown value 'concorde'",
+        ),
+        (
+            lambda d: d["parameters"].update(crossing_height_m={"value": 100.0}),
+            "crossing_height_m must be in",
+        ),
+        (lambda d: d["parameters"].update(size_scale={"value": 0.0}), "size_scale must be in (0"),
+        (lambda d: d["campaign"].update(colour="red"), "unknown key 'colour' in [campaign]"),
+        (lambda d: d["campaign"].update(spacing_m=-5.0), "spacing_m must be > 0"),
+        (lambda d: d["parameters"].update(preset={"range": [0, 1]}), "takes names"),
+    ],
+)
+def test_bad_spec_is_a_one_line_error(change, words):
+    d = spec_dict()
+    change(d)
+    with pytest.raises(StudyError) as info:
+        parse_spec(d, source="bad.toml")
+    message = str(info.value)
+    assert words in message and message.startswith("bad.toml: ") and "\n" not in message
+
+
+def test_grid_refuses_ranges_and_samples():
+    d = spec_dict(design="grid")
+    d["campaign"].pop("samples")
+    d["campaign"].pop("seed")
+    with pytest.raises(StudyError, match="grid design takes values"):
+        parse_spec(d)
+    d = {"campaign": {"design": "grid", "samples": 3}, "parameters": {}}
+    with pytest.raises(StudyError, match="neither samples nor seed"):
+        parse_spec(d)
+
+
+def test_spec_file_errors_name_the_file(tmp_path):
+    missing = tmp_path / "none.toml"
+    with pytest.raises(StudyError, match="none.toml: cannot read"):
+        load_spec(missing)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[campaign\n")
+    with pytest.raises(StudyError, match="bad.toml: not valid TOML"):
+        load_spec(bad)
+
+
+def test_shipped_example_spec_is_valid_and_small():
+    from pathlib import Path
+
+    spec = load_spec(Path(__file__).resolve().parents[2] / "docs/examples/campaign-small.toml")
+    assert spec.n_cases == 48 and spec.design == "lhs"
+
+
+# ---------------------------------------------------------------------------------------
+# designs against their definitions
+
+
+def test_latin_hypercube_puts_one_point_in_every_stratum():
+    d = spec_dict(samples=37)
+    d["parameters"]["size_scale"] = {"range": [0.5, 2.0]}
+    design = build_design(parse_spec(d))
+    for name, (lo, hi) in (
+        ("strength_scale", (0.5, 1.5)),
+        ("lateral_offset_m", (0.0, 600.0)),
+        ("size_scale", (0.5, 2.0)),
+    ):
+        x = design.columns[PARAMETER_NAMES.index(name)]
+        strata = np.floor((x - lo) / (hi - lo) * 37).astype(int)
+        # the definition of a Latin hypercube: each of the n strata holds exactly one point
+        assert sorted(strata) == list(range(37))
+
+
+def test_sampled_designs_are_reproducible_from_the_seed():
+    a = build_design(parse_spec(spec_dict(design="montecarlo", samples=50)))
+    b = build_design(parse_spec(spec_dict(design="montecarlo", samples=50)))
+    c = build_design(parse_spec(spec_dict(design="montecarlo", samples=50, seed=8)))
+    k = PARAMETER_NAMES.index("strength_scale")
+    assert np.array_equal(a.columns[k], b.columns[k])
+    assert not np.array_equal(a.columns[k], c.columns[k])
+    assert a.columns[k].min() >= 0.5 and a.columns[k].max() < 1.5
+    assert parse_spec(spec_dict(seed=8)).hash != parse_spec(spec_dict()).hash
+
+
+def test_grid_is_the_full_factorial_with_the_first_parameter_outermost():
+    d = {
+        "campaign": {"design": "grid"},
+        "parameters": {
+            "aircraft": {"values": ["twin-jet", "twin-jet-fin"]},
+            "size_scale": {"start": 0.5, "stop": 1.5, "num": 3},
+            "lateral_offset_m": {"values": [0.0, 250.0]},
+        },
+    }
+    design = build_design(parse_spec(d))
+    expected = list(itertools.product(["twin-jet", "twin-jet-fin"], [0.5, 1.0, 1.5], [0.0, 250.0]))
+    got = [
+        (
+            c[PARAMETER_NAMES.index("aircraft")],
+            c[PARAMETER_NAMES.index("size_scale")],
+            c[PARAMETER_NAMES.index("lateral_offset_m")],
+        )
+        for c in (design.case(i) for i in range(design.n_cases))
+    ]
+    assert got == expected
+
+
+def test_crossed_configurations_share_the_sampled_points():
+    d = spec_dict()
+    d["parameters"]["aircraft"] = {"values": ["twin-jet", "twin-jet-fin"]}
+    design = build_design(parse_spec(d))
+    k = PARAMETER_NAMES.index("strength_scale")
+    assert design.n_cases == 12
+    assert np.array_equal(design.columns[k][:6], design.columns[k][6:])
+
+
+def test_default_crossing_height_is_each_presets_own():
+    from aero.wind import get_preset
+
+    d = {
+        "campaign": {"design": "grid"},
+        "parameters": {"preset": {"values": ["vicroy", "oseguera-bowles", "paper-ranges"]}},
+    }
+    design = build_design(parse_spec(d))
+    h = design.columns[PARAMETER_NAMES.index("crossing_height_m")]
+    assert list(h) == [
+        get_preset(p).crossing_height for p in ("vicroy", "oseguera-bowles", "paper-ranges")
+    ]
+    assert MIN_CROSSING_HEIGHT == pytest.approx(3000.0 * math.tan(math.radians(3.0)), rel=1e-15)
+
+
+# ---------------------------------------------------------------------------------------
+# parameters: the scale factors against the models' own similarity
+
+
+def _case(**values):
+    from studies.campaign.parameters import PARAMETERS
+
+    out = []
+    for p in PARAMETERS:
+        v = values.get(p.name, p.default)
+        out.append(512.0 if v is None else v)
+    return tuple(out)
+
+
+@pytest.mark.parametrize("preset", ["vicroy", "oseguera-bowles", "paper-ranges"])
+def test_size_and_height_together_are_a_similarity_transformation(preset):
+    # Scaling every length by k at fixed velocity scale maps the field onto itself:
+    # u'(k x) = u(x) and G'(k x) = G(x) / k (dimensional analysis of each model; for the
+    # vortex ring, Gamma/R fixed). 1e-12: round-off of the scaled exponentials and
+    # elliptic integrals.
+    k = 1.7
+    base = case_setup(_case(preset=preset)).field
+    scaled = case_setup(_case(preset=preset, size_scale=k, height_scale=k)).field
+    rng = np.random.default_rng(3)
+    pts = np.column_stack(
+        [rng.uniform(-900, 900, 40), rng.uniform(-900, 900, 40), -rng.uniform(20, 800, 40)]
+    )
+    u0, g0 = base.evaluate(pts)
+    u1, g1 = scaled.evaluate(k * pts)
+    assert np.abs(u1 - u0).max() <= 1e-12 * np.abs(u0).max()
+    assert np.abs(k * g1 - g0).max() <= 1e-12 * np.abs(g0).max()
+
+
+@pytest.mark.parametrize("preset", ["vicroy", "oseguera-bowles", "paper-ranges"])
+def test_strength_scales_the_velocity_linearly(preset):
+    # the models are linear in their velocity scale (u_m, lambda, Gamma): exact factor
+    # up to the round-off of one multiplication (1e-14)
+    base = case_setup(_case(preset=preset)).field
+    scaled = case_setup(_case(preset=preset, strength_scale=0.8)).field
+    pts = np.array([[300.0, 120.0, -200.0], [-50.0, 400.0, -90.0]])
+    assert np.allclose(scaled.evaluate(pts)[0], 0.8 * base.evaluate(pts)[0], rtol=1e-14, atol=0)
+
+
+def test_vicroy_strength_is_the_peak_outflow():
+    # Vicroy's u_r(r_p, z_m) = u_m by construction of lambda (NASA TM-104053), whatever
+    # the size: the scale factors act as documented. 1e-12: round-off.
+    from aero.wind import get_preset
+
+    v = get_preset("vicroy").field
+    f = case_setup(_case(strength_scale=1.3, size_scale=0.6)).field
+    u = f.velocity([0.6 * v.r_p, 0.0, -v.z_m])
+    assert u[0] == pytest.approx(1.3 * v.u_m, rel=1e-12)
+
+
+# ---------------------------------------------------------------------------------------
+# metrics: one case against the encounter engine and against symmetry
+
+
+def test_a_case_equals_the_encounter_it_replays():
+    # contract: the campaign's case is `windshear encounter --lateral-offset 250
+    # --spacing 100` with the same coefficients (the replay command must reproduce it)
+    from studies.campaign.metrics import CaseRun, evaluate
+    from studies.campaign.runner import configuration_coefficients
+    from studies.encounter import run_encounter
+
+    coefficients, controls = configuration_coefficients(("twin-jet",), 2, 6)
+    run = CaseRun(case_setup(_case(lateral_offset_m=250.0)), coefficients, controls, 100.0)
+    names = (
+        "peak_roll_authority_pct",
+        "peak_elevator_authority_pct",
+        "peak_allocation_fraction",
+        "peak_dC_m",
+        "min_airspeed",
+    )
+    got = evaluate(run, names)
+    study = run_encounter(lateral_offset=250.0, spacing=100.0, coefficients=coefficients)
+    want = [
+        study.authority.peak_roll_pct,
+        study.authority.peak_elevator_pct,
+        study.allocation.peak_fraction,
+        np.abs(study.result.increments[:, 4]).max(),
+        study.result.V.min(),
+    ]
+    assert list(got) == want
+
+
+def test_roll_authority_is_mirror_symmetric_and_vanishes_on_the_axis(tmp_path):
+    # A symmetric airplane in an axisymmetric field: offsets +y and -y mirror each other
+    # (same |dC_l|; 1e-9 relative: the mirrored lattice and path sum in another order),
+    # and on the axis the lateral gradients vanish (round-off of the solve only).
+    d = {
+        "campaign": {
+            "design": "grid",
+            "spacing_m": 100.0,
+            "chunk_size": 3,
+            "metrics": ["peak_roll_authority_pct", "peak_elevator_authority_pct"],
+        },
+        "lattice": dict(LATTICE),
+        "parameters": {"lateral_offset_m": {"values": [-300.0, 0.0, 300.0]}},
+    }
+    run_campaign(parse_spec(d), tmp_path / "s.zarr", serial=True, progress=False)
+    ds = open_results(tmp_path / "s.zarr")
+    roll = ds.peak_roll_authority_pct.values
+    assert roll[0] == pytest.approx(roll[2], rel=1e-9)
+    assert roll[1] < 1e-9 * roll[2]
+    assert ds.peak_elevator_authority_pct.values[0] == pytest.approx(
+        ds.peak_elevator_authority_pct.values[2], rel=1e-9
+    )
+
+
+# ---------------------------------------------------------------------------------------
+# store: resume, refusal, interruption
+
+
+def small_spec(**campaign):
+    return parse_spec(spec_dict(**campaign))
+
+
+def _values(ds):
+    return {v: ds[v].values for v in ds.data_vars}
+
+
+def test_interrupted_and_resumed_equals_uninterrupted(tmp_path):
+    spec = small_spec()
+    full = run_campaign(spec, tmp_path / "full.zarr", serial=True, progress=False)
+    assert full.n_done == full.n_cases == 6 and full.n_computed == 6
+
+    def stop_after_two(k, n_done):
+        if n_done >= 4:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(
+            spec, tmp_path / "cut.zarr", serial=True, progress=False, on_chunk=stop_after_two
+        )
+    half = open_results(tmp_path / "cut.zarr")
+    # the store is readable and holds exactly the chunks written before the interruption
+    assert list(half.chunk_done.values) == [1, 1, 0]
+    assert np.isnan(half.peak_roll_authority_pct.values[4:]).all()
+    resumed = run_campaign(spec, tmp_path / "cut.zarr", serial=True, progress=False)
+    assert resumed.n_computed == 2 and resumed.n_done == 6
+    a, b = (
+        _values(open_results(tmp_path / "full.zarr")),
+        _values(open_results(tmp_path / "cut.zarr")),
+    )
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name])  # bit for bit
+
+
+def test_a_finished_store_is_not_recomputed(tmp_path):
+    spec = small_spec()
+    run_campaign(spec, tmp_path / "s.zarr", serial=True, progress=False)
+    again = run_campaign(spec, tmp_path / "s.zarr", serial=True, progress=False)
+    assert again.n_computed == 0 and again.n_done == 6
+
+
+def _snapshot(path):
+    return {p: p.read_bytes() for p in sorted(path.rglob("*")) if p.is_file()}
+
+
+def test_a_store_of_another_campaign_is_refused_untouched(tmp_path):
+    run_campaign(small_spec(), tmp_path / "s.zarr", serial=True, progress=False)
+    before = _snapshot(tmp_path / "s.zarr")
+    with pytest.raises(StudyError, match="holds a different campaign") as info:
+        run_campaign(small_spec(seed=99), tmp_path / "s.zarr", serial=True, progress=False)
+    assert "\n" not in str(info.value)
+    assert _snapshot(tmp_path / "s.zarr") == before
+
+
+def test_anything_else_at_the_output_is_refused_untouched(tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "thesis.tex").write_text("precious")
+    afile = tmp_path / "notes.txt"
+    afile.write_text("precious")
+    for target in (mine, afile):
+        with pytest.raises(StudyError, match="is not a campaign store"):
+            run_campaign(small_spec(), target, serial=True, progress=False)
+    assert (mine / "thesis.tex").read_text() == "precious" and afile.read_text() == "precious"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "notes.txt"]
+
+
+def test_store_carries_the_spec_units_and_parameters_as_coordinates(tmp_path):
+    spec = small_spec()
+    run_campaign(spec, tmp_path / "s.zarr", serial=True, progress=False)
+    ds = open_results(tmp_path / "s.zarr")
+    assert ds.attrs["campaign_spec_hash"] == spec.hash
+    assert set(PARAMETER_NAMES) <= set(ds.coords)
+    assert ds.peak_roll_authority_pct.attrs["units"] == "%"
+    assert ds.lateral_offset_m.attrs["units"] == "m"
+    assert (ds.case_status.values == 1).all()
+    design = build_design(spec)
+    k = PARAMETER_NAMES.index("strength_scale")
+    np.testing.assert_array_equal(ds.strength_scale.values, design.columns[k])
