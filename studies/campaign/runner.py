@@ -264,7 +264,9 @@ def run_campaign(
     n_before = store.n_done()
     bar = _progress(progress, design.n_cases, n_before)
     try:
-        if serial:
+        if not todo:
+            mode, n_workers, blas = "none (all chunks on disk)", 0, 0
+        elif serial:
             mode, n_workers, blas = "serial", 1, _run_serial(design, store, todo, bar, on_chunk)
         else:
             mode, n_workers, blas = _run_distributed(

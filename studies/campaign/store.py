@@ -252,6 +252,9 @@ def open_results(path, *, load: bool = True):
             "description": str(raw["metric_description"].values[j]),
         }
         out[str(name)] = var
+    for name, coord in list(out.coords.items()):
+        if coord.dtype.kind == "T":  # numpy's StringDType from zarr: plain Python strings
+            out = out.assign_coords({name: (coord.dims, coord.values.astype(object), coord.attrs)})
     out["case_status"] = raw["case_status"]
     out["chunk_done"] = raw["chunk_done"]
     out.attrs.update(raw.attrs)

@@ -55,6 +55,11 @@ COMMANDS: tuple[Command, ...] = (
     Command("lateral", "studies.cli.lateral", "baseline lateral eigenvalues and calibration"),
     Command("sweep", "studies.cli.lateral", "eigenvalues over one wind gradient"),
     Command("modemap", "studies.cli.lateral", "mode structure over two wind gradients"),
+    Command(
+        "campaign",
+        "studies.cli.campaign",
+        "many encounters over a designed set of cases, on Dask, results in a Zarr store",
+    ),
 )
 
 

@@ -1,0 +1,160 @@
+"""Figures of a campaign: distributions and exceedance curves of the authority measures.
+
+Every function takes the results Dataset (:func:`studies.campaign.store.open_results`)
+and returns a :class:`matplotlib.figure.Figure` built without pyplot. Only computed cases
+(``case_status == 1``) are drawn; cases are grouped by configuration (``aircraft``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from aero.errors import StudyError
+
+#: The authority measures drawn, with their axis labels and the factor to percent.
+AUTHORITY_METRICS: tuple[tuple[str, str, float], ...] = (
+    ("peak_roll_authority_pct", "peak roll authority used [%]", 1.0),
+    ("peak_elevator_authority_pct", "peak elevator authority used [%]", 1.0),
+    ("peak_allocation_fraction", "peak allocation fraction [% of travel]", 100.0),
+)
+
+
+def _paper_marks() -> dict[str, float]:
+    from studies.encounter import PAPER_PEAK_ELEVATOR_PCT, PAPER_PEAK_ROLL_PCT
+
+    return {
+        "peak_roll_authority_pct": PAPER_PEAK_ROLL_PCT,
+        "peak_elevator_authority_pct": PAPER_PEAK_ELEVATOR_PCT,
+    }
+
+
+def _groups(ds, name: str, scale: float):
+    done = ds["case_status"].values == 1
+    x = np.asarray(ds[name].values, dtype=np.float64) * scale
+    aircraft = np.asarray(ds["aircraft"].values, dtype=object)
+    for a in sorted(set(aircraft[done])):
+        sel = done & (aircraft == a) & np.isfinite(x)
+        yield a, np.sort(x[sel])
+
+
+def _present(ds) -> list[tuple[str, str, float]]:
+    out = [m for m in AUTHORITY_METRICS if m[0] in ds.data_vars]
+    if not out:
+        raise StudyError(
+            "the results hold none of the authority metrics "
+            f"({', '.join(m[0] for m in AUTHORITY_METRICS)})"
+        )
+    return out
+
+
+def figure_distributions(ds, *, bins: int = 30) -> Figure:
+    """Histograms of each authority measure over the campaign, one colour per aircraft."""
+    metrics = _present(ds)
+    fig = Figure(figsize=(4.2 * len(metrics), 3.4), layout="constrained")
+    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
+    marks = _paper_marks()
+    for ax, (name, label, scale) in zip(axes, metrics, strict=True):
+        for a, x in _groups(ds, name, scale):
+            if x.size:
+                ax.hist(x, bins=bins, histtype="step", linewidth=1.4, label=f"{a} ({x.size})")
+        if name in marks:
+            ax.axvline(marks[name], color="k", linestyle=":", label="paper's peak")
+        ax.set_xlabel(label)
+        ax.set_ylabel("cases")
+        ax.legend(fontsize=7)
+    fig.suptitle("Campaign: distribution of the control authority the gradients take")
+    return fig
+
+
+def figure_exceedance(ds) -> Figure:
+    """Exceedance curves ``P(X >= x)`` of each authority measure, log scale.
+
+    Notes
+    -----
+    For the sorted values ``x_(1) <= ... <= x_(n)`` of one configuration the curve is the
+    step function ``P(X >= x) = (n - k + 1) / n`` on ``x_(k-1) < x <= x_(k)``, so the
+    largest value is drawn at ``1/n``; cases with an infinite value (an allocation out of
+    reach) count as reaching every x.
+    """
+    metrics = _present(ds)
+    fig = Figure(figsize=(4.2 * len(metrics), 3.4), layout="constrained")
+    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
+    marks = _paper_marks()
+    done = ds["case_status"].values == 1
+    for ax, (name, label, scale) in zip(axes, metrics, strict=True):
+        raw = np.asarray(ds[name].values, dtype=np.float64)
+        aircraft = np.asarray(ds["aircraft"].values, dtype=object)
+        for a, x in _groups(ds, name, scale):
+            n = int(np.count_nonzero(done & (aircraft == a) & ~np.isnan(raw)))
+            if not x.size or not n:
+                continue
+            p = (n - np.arange(x.size)) / n  # P(X >= x_(k)), k = 1..n
+            ax.step(x, p, where="pre", label=f"{a} ({n})")
+        if name in marks:
+            ax.axvline(marks[name], color="k", linestyle=":", label="paper's peak")
+        ax.set_yscale("log")
+        ax.set_xlabel(label)
+        ax.set_ylabel("fraction of cases reaching x")
+        ax.legend(fontsize=7)
+    fig.suptitle("Campaign: exceedance of the control authority the gradients take")
+    return fig
+
+
+def figure_f_factor_authority(ds) -> Figure:
+    """Peak F-factor against the peak allocation fraction, one point per case.
+
+    Raises
+    ------
+    aero.errors.StudyError
+        The results do not hold ``peak_f_factor`` (it needs the F-factor of the
+        non-axisymmetric wind work, issue 10, which is not on this branch yet).
+    """
+    if "peak_f_factor" not in ds.data_vars:
+        raise StudyError(
+            "the results hold no peak_f_factor: the F-factor needs the non-axisymmetric "
+            "wind work (issue 10)"
+        )
+    fig = Figure(figsize=(5.0, 3.8), layout="constrained")
+    ax = fig.subplots()
+    done = ds["case_status"].values == 1
+    aircraft = np.asarray(ds["aircraft"].values, dtype=object)
+    for a in sorted(set(aircraft[done])):
+        sel = done & (aircraft == a)
+        ax.plot(
+            ds["peak_f_factor"].values[sel],
+            100.0 * ds["peak_allocation_fraction"].values[sel],
+            ".",
+            label=a,
+        )
+    ax.set_xlabel("peak F-factor [-]")
+    ax.set_ylabel("peak allocation fraction [% of travel]")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def write_figures(ds, out) -> list:
+    """Write the campaign figures that the results support (PNG) into ``out``.
+
+    Returns the written paths; the F-factor figure is skipped while the results hold no
+    F-factor.
+    """
+    from pathlib import Path
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = {
+        "campaign_distributions": figure_distributions(ds),
+        "campaign_exceedance": figure_exceedance(ds),
+    }
+    if "peak_f_factor" in ds.data_vars:
+        figures["campaign_f_factor"] = figure_f_factor_authority(ds)
+    written = []
+    for stem, fig in figures.items():
+        path = out / f"{stem}.png"
+        FigureCanvasAgg(fig)
+        fig.savefig(path, dpi=110)
+        written.append(path)
+    return written

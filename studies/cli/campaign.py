@@ -1,0 +1,199 @@
+"""`windshear campaign`: many encounters over a designed set of cases, on Dask.
+
+Runs (or resumes) :func:`studies.campaign.run_campaign` on the spec, writes the results
+to the Zarr store ``--out`` chunk by chunk, and prints the number of cases, how many are
+done, the store and the summary statistics (``--json``: the same as one JSON document).
+``--figures DIR`` writes the distribution and exceedance figures; ``--replay INDEX``
+recomputes one case of the store on its own and prints its metrics.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from pathlib import Path
+
+from aero.errors import StudyError
+
+#: Cases listed as the worst ones (by the peak allocation fraction, or the first metric).
+N_WORST = 5
+
+
+def register(subparsers) -> None:
+    """Add the ``campaign`` sub-command to the `windshear` parser."""
+    p = subparsers.add_parser(
+        "campaign",
+        help="many encounters over a designed set of cases, on Dask, results in a Zarr store",
+        description=(
+            "Run the campaign SPEC.toml (a grid, Latin hypercube or Monte Carlo design over "
+            "microburst, path and configuration parameters; see docs/campaigns.md) on a "
+            "local Dask cluster (processes, one thread each) or an existing scheduler, and "
+            "write every finished chunk of cases to the Zarr store STORE. Rerunning the "
+            "same command resumes; a store of another campaign is refused."
+        ),
+    )
+    p.add_argument("spec", type=Path, metavar="SPEC.toml", help="campaign specification")
+    p.add_argument("--out", type=Path, required=True, metavar="STORE", help="Zarr store")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="workers of the local cluster (default: the number of CPUs)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="use the Dask scheduler at ADDRESS (e.g. tcp://host:8786) instead",
+    )
+    p.add_argument(
+        "--serial", action="store_true", help="run in this process, without Dask (reference)"
+    )
+    p.add_argument("--figures", type=Path, default=None, metavar="DIR", help="write PNGs to DIR")
+    p.add_argument(
+        "--replay",
+        type=int,
+        default=None,
+        metavar="INDEX",
+        help="recompute case INDEX of the campaign on its own and print its metrics",
+    )
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run)
+
+
+def _format(doc: dict) -> str:
+    lines = [
+        f"campaign: {doc['n_done']} of {doc['n_cases']} cases in {doc['store']} "
+        f"({doc['n_computed']} computed now, {doc['n_refused']} refused)",
+        f"scheduler {doc['scheduler']}, {doc['workers']} worker(s), "
+        f"{doc['blas_threads_per_worker']} BLAS thread(s) per worker, {doc['elapsed_s']:.1f} s",
+        f"{'metric':30s}{'unit':>6s}{'n':>8s}{'min':>12s}{'p50':>12s}{'p90':>12s}"
+        f"{'p99':>12s}{'max':>12s}",
+    ]
+    for name, s in doc["summary"].items():
+
+        def f(v):
+            return f"{v:12.5g}" if v is not None else f"{'-':>12s}"
+
+        lines.append(
+            f"{name:30s}{s['unit']:>6s}{s['n']:8d}{f(s['min'])}{f(s['p50'])}{f(s['p90'])}"
+            f"{f(s['p99'])}{f(s['max'])}"
+            + (f"  ({s['n_infinite']} infinite)" if s["n_infinite"] else "")
+        )
+    if doc["worst_cases"]:
+        lines.append(f"worst cases by {doc['worst_cases'][0]['metric']}:")
+        for w in doc["worst_cases"]:
+            lines.append(f"  case {w['index']}: {w['value']:.5g}   {w['command']}")
+    lines += [f"not recorded yet: {m['name']} (needs {m['needs']})" for m in doc["pending"]]
+    return "\n".join(lines)
+
+
+def _quiet_dask() -> None:
+    # The scheduler of a local cluster runs in this process and logs its start and stop at
+    # INFO through loggers that dask configures on import: diagnostics, not output (-v
+    # keeps them).
+    import distributed  # noqa: F401
+
+    for name in list(logging.root.manager.loggerDict):
+        if name == "distributed" or name.startswith("distributed."):
+            logging.getLogger(name).setLevel(logging.WARNING)
+
+
+def _replay(args) -> int:
+    from studies.campaign import load_spec
+    from studies.campaign.analysis import replay_case
+    from studies.campaign.metrics import evaluate, metric
+    from studies.campaign.parameters import PARAMETER_NAMES
+    from studies.cli.jsonout import dumps
+
+    spec = load_spec(args.spec)
+    run = replay_case(spec, args.replay)
+    values = evaluate(run, spec.metrics)
+    from studies.campaign.spec import build_design
+
+    case = build_design(spec).case(args.replay)
+    doc = {
+        "index": args.replay,
+        "parameters": dict(zip(PARAMETER_NAMES, case, strict=True)),
+        "metrics": {
+            n: {"value": float(v), "unit": metric(n).unit}
+            for n, v in zip(spec.metrics, values, strict=True)
+        },
+    }
+    if args.json:
+        print(dumps(doc))
+    else:
+        print(
+            f"case {args.replay}: " + ", ".join(f"{k} = {v}" for k, v in doc["parameters"].items())
+        )
+        for n, m in doc["metrics"].items():
+            print(f"  {n:30s} {m['value']:.10g} {m['unit']}")
+    return 0
+
+
+def run(args) -> int:
+    """Entry point of ``windshear campaign``."""
+    from studies.campaign import load_spec, open_results, run_campaign
+    from studies.campaign.analysis import summarise, worst_cases
+    from studies.campaign.metrics import PENDING
+    from studies.cli.jsonout import dumps
+
+    if args.replay is not None:
+        return _replay(args)
+    if args.workers is not None and args.workers < 1:
+        raise StudyError(f"--workers must be >= 1, got {args.workers}")
+    if args.serial and (args.scheduler or args.workers):
+        raise StudyError("--serial runs without Dask: drop --workers and --scheduler")
+    spec = load_spec(args.spec)
+    if not args.serial and not getattr(args, "verbose", False):
+        _quiet_dask()
+    try:
+        result = run_campaign(
+            spec,
+            args.out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            serial=args.serial,
+            progress=not (args.quiet or args.json),
+        )
+    except KeyboardInterrupt:
+        ds = open_results(args.out)
+        n_done = int((ds["case_status"].values != 0).sum())
+        print(
+            f"windshear: interrupted: {n_done} of {ds.sizes['case']} cases are on disk in "
+            f"{args.out}; run the same command again to resume",
+            file=sys.stderr,
+        )
+        return 130
+    ds = open_results(args.out)
+    by = (
+        "peak_allocation_fraction"
+        if "peak_allocation_fraction" in spec.metrics
+        else spec.metrics[0]
+    )
+    doc = {
+        "n_cases": result.n_cases,
+        "n_done": result.n_done,
+        "store": str(args.out),
+        "n_computed": result.n_computed,
+        "n_refused": result.n_refused,
+        "spec_hash": spec.hash,
+        "scheduler": result.scheduler,
+        "workers": result.workers,
+        "blas_threads_per_worker": result.blas_threads,
+        "elapsed_s": result.elapsed,
+        "summary": {s.name: s.as_dict() for s in summarise(ds)},
+        "worst_cases": [
+            w.as_dict()
+            for w in worst_cases(ds, spec, by, n=N_WORST, spec_path=args.spec, store=args.out)
+        ],
+        "pending": [{"name": p.name, "needs": p.needs} for p in PENDING],
+    }
+    if args.figures is not None:
+        from studies.campaign.figures import write_figures
+
+        doc["figures"] = [str(p) for p in write_figures(ds, args.figures)]
+    print(dumps(doc) if args.json else _format(doc))
+    return 0
