@@ -258,30 +258,35 @@ def run_campaign(
     ):
         raise StudyError(f"workers must be an integer >= 1, got {workers!r}")
     design = build_design(spec)
-    store = open_store(out, design)
-    done = store.done_chunks()
+    # refuse a foreign store before anything else; create ours only once the cluster is up
+    store = open_store(out, design, create=False)
+    done = store.done_chunks() if store is not None else np.zeros(spec.n_chunks, dtype=bool)
     todo = [k for k in range(spec.n_chunks) if not done[k]]
-    n_before = store.n_done()
-    bar = _progress(progress, design.n_cases, n_before)
+    connection = None
+    if todo and not serial:
+        connection = _connect(workers, scheduler, client, connect_timeout)
     try:
-        if not todo:
-            mode, n_workers, blas = "none (all chunks on disk)", 0, 0
-        elif serial:
-            mode, n_workers, blas = "serial", 1, _run_serial(design, store, todo, bar, on_chunk)
-        else:
-            mode, n_workers, blas = _run_distributed(
-                design,
-                store,
-                todo,
-                bar,
-                on_chunk,
-                workers=workers,
-                scheduler=scheduler,
-                client=client,
-                connect_timeout=connect_timeout,
-            )
+        if store is None:
+            store = open_store(out, design)
+        n_before = store.n_done()
+        with _progress(progress, design.n_cases, n_before) as bar:
+            if not todo:
+                mode, n_workers, blas = "none (all chunks on disk)", 0, 0
+            elif serial:
+                mode, n_workers = "serial", 1
+                blas = _run_serial(design, store, todo, bar, on_chunk)
+            else:
+                mode = connection[2]
+                n_workers, blas = _run_distributed(
+                    design, store, todo, bar, on_chunk, connection[0]
+                )
     finally:
-        bar.close()
+        if connection is not None:
+            own_client, own_cluster = connection[0] is not client, connection[1]
+            if own_client:
+                connection[0].close()
+            if own_cluster is not None:
+                own_cluster.close()
     status = np.asarray(store._status[:])
     n_done = store.n_done()
     return CampaignRun(
@@ -366,14 +371,10 @@ def _connect(workers, scheduler, client, connect_timeout):
     return Client(cluster), cluster, "local"
 
 
-def _run_distributed(
-    design, store, todo, bar, on_chunk, *, workers, scheduler, client, connect_timeout
-):
+def _run_distributed(design, store, todo, bar, on_chunk, client):
     from distributed import as_completed
     from distributed.client import FutureCancelledError
 
-    own_client = client is None
-    client, cluster, mode = _connect(workers, scheduler, client, connect_timeout)
     futures, configs = [], {}
     try:
         blas = max(client.run(_limit_blas).values(), default=1)
@@ -402,7 +403,6 @@ def _run_distributed(
                 spec.spacing,
                 spec.metrics,
                 key=f"campaign-{tag}-chunk-{k}",
-                retries=0,
             )
             index[f.key] = k
             futures.append(f)
@@ -420,14 +420,10 @@ def _run_distributed(
                         values, status = f.result()
                         _write(store, index[f.key], values, status, bar, None)
             raise
-        return mode, n_workers, blas
+        return n_workers, blas
     finally:
         if futures or configs:
             client.cancel(futures + list(configs.values()))
-        if own_client:
-            client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _result(future, k):

@@ -160,8 +160,11 @@ class CampaignStore:
         self._done[k : k + 1] = np.ones(1, dtype=np.int8)
 
 
-def open_store(path, design: Design) -> CampaignStore:
+def open_store(path, design: Design, *, create: bool = True) -> CampaignStore | None:
     """Open the store of ``design`` at ``path``, creating it if ``path`` does not exist.
+
+    With ``create=False`` an absent store is not created and None is returned (a check
+    before anything is written).
 
     Raises
     ------
@@ -192,6 +195,8 @@ def open_store(path, design: Design) -> CampaignStore:
                 stacklevel=2,
             )
         return store
+    if not create:
+        return None
     _create(path, design)
     return CampaignStore(path, design)
 

@@ -48,6 +48,13 @@ def register(subparsers) -> None:
         help="use the Dask scheduler at ADDRESS (e.g. tcp://host:8786) instead",
     )
     p.add_argument(
+        "--connect-timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="how long to try to reach --scheduler [s] (default: 10)",
+    )
+    p.add_argument(
         "--serial", action="store_true", help="run in this process, without Dask (reference)"
     )
     p.add_argument("--figures", type=Path, default=None, metavar="DIR", help="write PNGs to DIR")
@@ -156,10 +163,15 @@ def run(args) -> int:
             workers=args.workers,
             scheduler=args.scheduler,
             serial=args.serial,
+            connect_timeout=args.connect_timeout,
             progress=not (args.quiet or args.json),
         )
     except KeyboardInterrupt:
-        ds = open_results(args.out)
+        try:
+            ds = open_results(args.out)
+        except StudyError:
+            print("windshear: interrupted before any case was written", file=sys.stderr)
+            return 130
         n_done = int((ds["case_status"].values != 0).sum())
         print(
             f"windshear: interrupted: {n_done} of {ds.sizes['case']} cases are on disk in "

@@ -13,6 +13,9 @@ from studies.campaign import open_results, parse_spec, run_campaign
 
 distributed = pytest.importorskip("distributed")
 
+# each test starts or uses real worker processes (about a second each to start)
+pytestmark = pytest.mark.slow
+
 
 def spec(samples=8, chunk_size=2):
     return parse_spec(
@@ -83,6 +86,26 @@ def test_serial_one_worker_and_two_workers_give_the_same_bits(
     assert np.isfinite(ref["peak_roll_authority_pct"]).all()
     assert_same_bits(ref, values(tmp_path / "one.zarr"))
     assert_same_bits(ref, values(tmp_path / "two.zarr"))
+
+
+def test_interrupted_on_the_cluster_and_resumed_equals_serial(
+    tmp_path, two_workers, serial_reference
+):
+    def interrupt(k, n_done):
+        if n_done >= 4:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(
+            spec(), tmp_path / "d.zarr", client=two_workers, progress=False, on_chunk=interrupt
+        )
+    cut = open_results(tmp_path / "d.zarr")
+    n_cut = int(cut.chunk_done.values.sum())
+    # chunks that finished while the interruption was handled are kept too
+    assert 2 <= n_cut < 8
+    resumed = run_campaign(spec(), tmp_path / "d.zarr", client=two_workers, progress=False)
+    assert resumed.n_computed == 16 - 2 * n_cut
+    assert_same_bits(serial_reference, values(tmp_path / "d.zarr"))
 
 
 def test_a_worker_killed_mid_task_is_retried_and_the_result_unchanged(
