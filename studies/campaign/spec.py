@@ -345,8 +345,8 @@ class Design:
         return tuple(c[index].item() for c in self.columns)
 
     def cases(self, start: int, stop: int) -> list[tuple]:
-        """Parameter values of cases ``start:stop``."""
-        return [self.case(i) for i in range(start, stop)]
+        """Parameter values of cases ``start:stop`` (Python floats and strs)."""
+        return list(zip(*(c[start:stop].tolist() for c in self.columns), strict=True))
 
     def chunk(self, k: int) -> tuple[int, int]:
         """Case range ``(start, stop)`` of chunk ``k``."""
