@@ -1,6 +1,7 @@
 """Benchmark: campaign throughput serial and on 1 and 2 Dask workers, and scheduler overhead.
 
-Run ``python benchmarks/bench_campaign.py [n_cases]`` (default 240). One Latin-hypercube
+Run ``python benchmarks/bench_campaign.py [n_cases]`` (default 240; three interleaved
+rounds, the best of each mode is printed). One Latin-hypercube
 campaign (strength, size, crossing height and offset of the Vicroy preset, 20 m path
 spacing, chunks of 12 cases, a 4 x 12 lattice) is computed
 
@@ -50,7 +51,7 @@ def spec(n: int):
     )
 
 
-def plain_loop(s):
+def plain_loop(s) -> np.ndarray:
     """Every case in a plain loop: the baseline (same engines, no store, no scheduler)."""
     from threadpoolctl import threadpool_limits
 
@@ -88,40 +89,27 @@ def scheduler_overhead(client, n: int = 2000) -> float:
     return (time.perf_counter() - t) / n
 
 
-def main(n: int = 240) -> None:
+def _same(path, ref, metrics) -> bool:
+    from studies.campaign import open_results
+
+    got = open_results(path)
+    return all(
+        np.array_equal(got[m].values, ref[:, j], equal_nan=True) for j, m in enumerate(metrics)
+    )
+
+
+def main(n: int = 240, rounds: int = 3) -> None:
     import distributed
 
-    from studies.campaign import open_results, run_campaign
+    from studies.campaign import run_campaign
     from studies.campaign.runner import configuration_coefficients
     from studies.campaign.spec import build_design
 
     s = spec(n)
     tmp = Path(tempfile.mkdtemp(prefix="bench-campaign-"))
+    clusters = {}
     try:
         plain_loop(spec(12))  # imports and caches warm, outside the clock
-        t = time.perf_counter()
-        ref = plain_loop(s)
-        t_plain = time.perf_counter() - t
-        print(
-            f"{n} cases, {s.n_chunks} chunks of {s.chunk_size}, 20 m spacing "
-            f"({int(6000 / np.cos(np.radians(3)) / 20) + 1} path points per case)"
-        )
-        print(
-            f"plain serial loop          {t_plain:7.2f} s  {n / t_plain:7.1f} cases/s  (baseline)"
-        )
-        t = time.perf_counter()
-        run_campaign(s, tmp / "serial.zarr", serial=True, progress=False)
-        t_serial = time.perf_counter() - t
-        print(
-            f"run_campaign(serial=True)  {t_serial:7.2f} s  {n / t_serial:7.1f} cases/s  "
-            f"ratio {t_plain / t_serial:.2f}"
-        )
-        got = open_results(tmp / "serial.zarr")
-        same = all(
-            np.array_equal(got[m].values, ref[:, j], equal_nan=True)
-            for j, m in enumerate(s.metrics)
-        )
-        print(f"  serial store equals the plain loop bit for bit: {same}")
         for workers in (1, 2):
             t = time.perf_counter()
             cluster = distributed.LocalCluster(
@@ -132,48 +120,72 @@ def main(n: int = 240) -> None:
                 silence_logs=50,
             )
             client = distributed.Client(cluster)
-            client.run(lambda: __import__("studies.campaign.runner"))
-            t_start = time.perf_counter() - t
             # warm the workers' imports (casadi, scipy) outside the clock
             run_campaign(spec(12), tmp / f"warm{workers}.zarr", client=client, progress=False)
+            clusters[workers] = (cluster, client, time.perf_counter() - t)
+        times = {"loop": [], "serial": [], 1: [], 2: []}
+        same = {"serial": True, 1: True, 2: True}
+        blas = {}
+        for r in range(rounds):  # interleaved rounds: a busy machine slows all modes alike
             t = time.perf_counter()
-            r = run_campaign(s, tmp / f"w{workers}.zarr", client=client, progress=False)
-            t_run = time.perf_counter() - t
-            got = open_results(tmp / f"w{workers}.zarr")
-            same = all(
-                np.array_equal(got[m].values, ref[:, j], equal_nan=True)
-                for j, m in enumerate(s.metrics)
-            )
+            ref = plain_loop(s)
+            times["loop"].append(time.perf_counter() - t)
+            t = time.perf_counter()
+            run_campaign(s, tmp / f"serial{r}.zarr", serial=True, progress=False)
+            times["serial"].append(time.perf_counter() - t)
+            same["serial"] &= _same(tmp / f"serial{r}.zarr", ref, s.metrics)
+            for workers in (1, 2):
+                client = clusters[workers][1]
+                t = time.perf_counter()
+                run = run_campaign(s, tmp / f"w{workers}-{r}.zarr", client=client, progress=False)
+                times[workers].append(time.perf_counter() - t)
+                blas[workers] = run.blas_threads
+                same[workers] &= _same(tmp / f"w{workers}-{r}.zarr", ref, s.metrics)
+        best = {k: min(v) for k, v in times.items()}
+        points = int(6000 / np.cos(np.radians(3)) / 20) + 1
+        print(
+            f"{n} cases, {s.n_chunks} chunks of {s.chunk_size}, 20 m spacing ({points} path "
+            f"points per case); best of {rounds} interleaved rounds"
+        )
+        print(
+            f"plain serial loop          {best['loop']:7.2f} s  {n / best['loop']:7.1f} "
+            "cases/s  (baseline)"
+        )
+        print(
+            f"run_campaign(serial=True)  {best['serial']:7.2f} s  {n / best['serial']:7.1f} "
+            f"cases/s  ratio {best['loop'] / best['serial']:.2f}   bits equal the loop: "
+            f"{same['serial']}"
+        )
+        for workers in (1, 2):
             print(
-                f"{workers} worker(s) (BLAS {r.blas_threads})   {t_run:7.2f} s  "
-                f"{n / t_run:7.1f} cases/s  ratio {t_plain / t_run:.2f}   "
-                f"(cluster start {t_start:.1f} s; bits equal the loop: {same})"
+                f"{workers} worker(s), BLAS {blas[workers]}    {best[workers]:7.2f} s  "
+                f"{n / best[workers]:7.1f} cases/s  ratio {best['loop'] / best[workers]:.2f}   "
+                f"bits equal the loop: {same[workers]}   (cluster start + warm-up "
+                f"{clusters[workers][2]:.1f} s)"
             )
-            if workers == 2:
-                per_task = scheduler_overhead(client)
-                print(
-                    f"scheduler overhead         {1e6 * per_task:7.0f} us per no-op task "
-                    f"(2000 submitted one by one, gathered; 2 workers)"
-                )
-                per_chunk = t_run / s.n_chunks
-                print(
-                    f"campaign task              {1e3 * per_chunk:7.1f} ms wall per chunk of "
-                    f"{s.chunk_size} cases on 2 workers -> overhead share "
-                    f"{per_task / (2 * per_chunk):.1%}"
-                )
-            client.close()
-            cluster.close()
+        client = clusters[2][1]
+        per_task = scheduler_overhead(client)
+        per_chunk = best[2] / s.n_chunks
+        print(
+            f"scheduler overhead         {1e6 * per_task:7.0f} us per no-op task (2000 "
+            "submitted one by one and gathered, 2 workers)"
+        )
+        print(
+            f"campaign chunk             {1e3 * per_chunk:7.1f} ms wall per chunk of "
+            f"{s.chunk_size} cases on 2 workers: overhead share {per_task / per_chunk:.1%}"
+        )
         design = build_design(s)
         cases = design.cases(*design.chunk(0))
         coefficients = configuration_coefficients(("twin-jet",), s.n_chord, s.n_span)
         print(
             f"bytes per task: cases {len(pickle.dumps(cases))}, result "
-            f"{12 * len(s.metrics) * 8 + 12} (values + status); per configuration, "
-            f"coefficients + controls {len(pickle.dumps(coefficients))} (sent once per worker)"
+            f"{len(pickle.dumps((np.zeros((12, len(s.metrics))), np.ones(12, np.int8))))}; "
+            f"per configuration, coefficients + controls {len(pickle.dumps(coefficients))} "
+            "(once per worker)"
         )
         from studies.campaign.store import open_store
 
-        store = open_store(tmp / "serial.zarr", design)
+        store = open_store(tmp / "serial0.zarr", design)
         values = np.zeros((s.chunk_size, len(s.metrics)))
         status = np.ones(s.chunk_size, dtype=np.int8)
         t = time.perf_counter()
@@ -184,6 +196,9 @@ def main(n: int = 240) -> None:
             "chunk (values, status, done flag)"
         )
     finally:
+        for cluster, client, _ in clusters.values():
+            client.close()
+            cluster.close()
         shutil.rmtree(tmp, ignore_errors=True)
 
 
