@@ -56,6 +56,11 @@ COMMANDS: tuple[Command, ...] = (
     Command("sweep", "studies.cli.lateral", "eigenvalues over one wind gradient"),
     Command("modemap", "studies.cli.lateral", "mode structure over two wind gradients"),
     Command(
+        "path-modes",
+        "studies.cli.path_modes",
+        "lateral modes frozen at every point of an encounter path",
+    ),
+    Command(
         "campaign",
         "studies.cli.campaign",
         "many encounters over a designed set of cases, on Dask, results in a Zarr store",
