@@ -60,6 +60,11 @@ COMMANDS: tuple[Command, ...] = (
         "studies.cli.path_modes",
         "lateral modes frozen at every point of an encounter path",
     ),
+    Command(
+        "campaign",
+        "studies.cli.campaign",
+        "many encounters over a designed set of cases, on Dask, results in a Zarr store",
+    ),
 )
 
 
