@@ -1,0 +1,169 @@
+"""JSBSim's 737 flown through the project's wind fields (studies/jsbsim.py).
+
+Checked against physics that holds whatever the airplane: a uniform horizontal wind
+only carries the airplane along (Galilean invariance; the atmosphere is horizontally
+uniform), JSBSim's own air data must be the ground velocity minus the wind that was set,
+and the external reactions JSBSim reports must be the loads that were set.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from aero.errors import StudyError
+from aero.wind import LinearWind, UniformWind
+from studies import jsbsim as jsb
+from studies.encounter import GlidePath, earth_to_body
+
+pytest.importorskip("jsbsim")  # installed by the test extra; a clear skip if not
+
+#: Earth's rotation rate [rad/s] (JSBSim's planet rotates).
+OMEGA_EARTH = 7.292115e-5
+PATH = GlidePath(crossing_height=512.0)
+HOLD = jsb.ApproachAutopilot(track_path=False)  # air-relative feedback only
+
+
+@pytest.fixture(scope="module")
+def calm_and_windy():
+    wind = np.array([5.0, -7.0, 0.0])  # m/s: towards the north-west
+    kw = dict(path=PATH, gradient_terms=True, autopilot=HOLD, trim_reference="air", duration=20.0)
+    calm = jsb.fly_approach(UniformWind([0.0, 0.0, 0.0]), **kw)
+    windy = jsb.fly_approach(UniformWind(wind), **kw)
+    return wind, calm, windy
+
+
+def test_uniform_wind_carries_the_ground_track_along(calm_and_windy):
+    wind, calm, windy = calm_and_windy
+    np.testing.assert_array_equal(calm.time, windy.time)
+    drift = windy.position_e - calm.position_e
+    # The rotating round earth: the ground velocities differ by the wind, so the Coriolis
+    # accelerations differ by at most 2 Omega |w| = 1.3e-3 m/s^2, i.e. at most 0.25 m over
+    # 20 s (observed 0.03 m); a sign or unit error in any wind component would be 100 m.
+    bound = OMEGA_EARTH * np.linalg.norm(wind) * windy.time[-1] ** 2
+    np.testing.assert_allclose(drift, windy.time[:, None] * wind, rtol=0.0, atol=bound)
+    assert abs(drift[-1, 1]) > 130.0  # it did drift (7 m/s west for 20 s)
+
+
+def test_uniform_wind_leaves_the_air_relative_motion_unchanged(calm_and_windy):
+    _, calm, windy = calm_and_windy
+    # 0.01 m/s and 1e-3 rad: what the Coriolis difference above (1.3e-3 m/s^2 over 20 s,
+    # 0.03 m/s at most) can do to an airplane whose autopilot holds pitch and speed;
+    # observed 7e-4 m/s and 3e-5 rad.
+    np.testing.assert_allclose(windy.airspeed, calm.airspeed, rtol=0.0, atol=0.01)
+    for name in ("alpha", "beta", "phi", "theta"):
+        np.testing.assert_allclose(getattr(windy, name), getattr(calm, name), rtol=0, atol=1e-3)
+    # 1e-3 of travel, the same reason
+    np.testing.assert_allclose(windy.controls, calm.controls, rtol=0.0, atol=1e-3)
+
+
+def test_jsbsim_air_data_are_ground_velocity_minus_the_wind_set(calm_and_windy):
+    _, _, windy = calm_and_windy
+    air_e = windy.velocity_e - windy.wind_e
+    # 1e-6 m/s: JSBSim transforms between its inertial, earth and local frames in double
+    # precision (observed 2e-8 m/s); a wrong sign of the 8.6 m/s wind would be 10 m/s
+    np.testing.assert_allclose(np.linalg.norm(air_e, axis=1), windy.airspeed, atol=1e-6)
+    air_b = np.einsum("nij,nj->ni", earth_to_body(windy.phi, windy.theta, windy.psi), air_e)
+    # 1e-7 rad: the same rounding over the 72 m/s airspeed
+    np.testing.assert_allclose(np.arctan2(air_b[:, 2], air_b[:, 0]), windy.alpha, atol=1e-7)
+    np.testing.assert_allclose(np.arcsin(air_b[:, 1] / windy.airspeed), windy.beta, atol=1e-7)
+
+
+def test_zero_gradient_sets_exactly_zero_loads(calm_and_windy):
+    _, _, windy = calm_and_windy
+    assert windy.gradient_terms
+    assert not np.any(windy.gradient_b)
+    assert not np.any(windy.shear_force_b) and not np.any(windy.shear_moment_b)
+    assert not np.any(windy.external_force_b) and not np.any(windy.external_moment_b)
+
+
+def test_vertical_wind_sign():
+    # A 2 m/s downdraft, trimmed relative to the air: JSBSim's ground velocity is the air
+    # velocity plus the wind from the first sample on.
+    calm = jsb.fly_approach(
+        UniformWind([0.0, 0.0, 0.0]),
+        path=PATH,
+        gradient_terms=False,
+        autopilot=HOLD,
+        trim_reference="air",
+        duration=1.0,
+    )
+    down = jsb.fly_approach(
+        UniformWind([0.0, 0.0, 2.0]),
+        path=PATH,
+        gradient_terms=False,
+        autopilot=HOLD,
+        trim_reference="air",
+        duration=1.0,
+    )
+    # 1e-9 m/s: the same initial condition but for the wind (exact arithmetic in ft/s)
+    assert down.velocity_e[0, 2] - calm.velocity_e[0, 2] == pytest.approx(2.0, abs=1e-9)
+    # 0.01 m/s over 1 s: the airplane starts to respond (density, integrator start-up)
+    np.testing.assert_allclose(down.velocity_e[:, 2] - calm.velocity_e[:, 2], 2.0, atol=0.01)
+
+
+@pytest.fixture(scope="module")
+def sheared():
+    # dW/dX = 0.02 1/s and dU/dZ = -0.01 1/s: a downdraft growing ahead and a shear
+    G_e = np.array([[0.0, 0.0, -0.01], [0.0, 0.0, 0.0], [0.02, 0.0, 0.0]])
+    field = LinearWind([0.0, 0.0, 0.0], G_e, origin=[-3000.0, 0.0, -600.0])
+    return G_e, jsb.fly_approach(field, path=PATH, duration=8.0)
+
+
+def test_external_reactions_jsbsim_reports_equal_what_was_set(sheared):
+    _, run = sheared
+    assert np.abs(run.shear_moment_b).max() > 1e3  # N m: the gradient loads are on
+    scale_f = np.abs(run.shear_force_b).max()
+    scale_m = np.abs(run.shear_moment_b).max()
+    # 1e-12 of the largest: body-axis reactions of unit direction, summed in double
+    # precision; the moment about the c.g. adds that of the forces at AERORP
+    np.testing.assert_allclose(run.external_force_b, run.shear_force_b, atol=1e-12 * scale_f)
+    expected = run.shear_moment_b + np.cross(run.arm_b, run.shear_force_b)
+    np.testing.assert_allclose(run.external_moment_b, expected, atol=1e-12 * scale_m)
+
+
+def test_body_gradient_is_the_fields_rotated_into_jsbsims_attitude(sheared):
+    G_e, run = sheared
+    T = earth_to_body(run.phi, run.theta, run.psi)
+    # G_b T = T G_e for an orthogonal T (an independent form of T G_e T^T); 1e-15 1/s:
+    # rounding of 0.02 1/s entries
+    np.testing.assert_allclose(run.gradient_b @ T, T @ G_e, atol=1e-15)
+    assert np.abs(run.gradient_b[:, 2, 0]).max() > 0.019  # w_x ~ dW/dX in level flight
+
+
+def test_flight_into_the_ground_stops_with_time_position_and_histories():
+    low = GlidePath(crossing_height=200.0)
+    with pytest.raises(
+        jsb.JSBSimFlightError, match=r"reached the ground at t = .* s, position"
+    ) as info:
+        jsb.fly_approach(
+            UniformWind([0.0, 0.0, 12.0]),
+            path=low,
+            gradient_terms=False,
+            autopilot=HOLD,
+            trim_reference="air",
+        )
+    run = info.value.run
+    assert isinstance(info.value, StudyError)
+    assert 0.0 < run.time[-1] < 60.0 and run.position_e[-1, 2] <= 0.0
+    assert run.position_e.shape == (run.time.size, 3)
+
+
+def test_bad_options_are_one_line_errors():
+    with pytest.raises(StudyError, match="trim_reference must be one of ground, air"):
+        jsb.fly_approach(UniformWind([0, 0, 0]), path=PATH, trim_reference="wind")
+    with pytest.raises(StudyError, match="rate_hz must be"):
+        jsb.fly_approach(UniformWind([0, 0, 0]), path=PATH, rate_hz=0.0)
+    with pytest.raises(StudyError, match="max_bank"):
+        jsb.ApproachAutopilot(max_bank=math.radians(95.0))
+
+
+def test_run_is_frozen_and_read_only(sheared):
+    _, run = sheared
+    with pytest.raises(AttributeError):
+        run.gradient_terms = False
+    with pytest.raises(ValueError):
+        run.alpha[0] = 0.0
+    np.testing.assert_array_equal(run.control_fraction("throttle"), run.controls[:, 3])
