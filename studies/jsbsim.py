@@ -1052,3 +1052,70 @@ class _Recorder:
 
     def result(self, **extra) -> JSBSimRun:
         return JSBSimRun(**{name: v[: self.k] for name, v in self.a.items()}, **extra)
+
+
+# ----------------------------------------------------------------------------------------
+# the exported file, checked in JSBSim
+
+#: Largest relative load error the export check accepts (double-precision rounding of
+#: the same sums; observed about 1e-15).
+CHECK_TOLERANCE = 1e-12
+
+
+@dataclass(frozen=True)
+class SystemFileCheck:
+    """The exported file flown in JSBSim against the project's increments.
+
+    Attributes
+    ----------
+    n_conditions : int, random (gradient, alpha, beta, airspeed) conditions
+    max_relative_error : float, largest |JSBSim - project| / largest load, over all six
+        loads and conditions
+    """
+
+    n_conditions: int
+    max_relative_error: float
+
+
+def check_system_file(
+    text: str, coefficients: AeroCoefficients, *, n_conditions: int = 20, seed: int = 0
+) -> SystemFileCheck:
+    """Load ``text`` into JSBSim's 737 copy and compare its loads with Eq. 11.
+
+    Random gradient tensors (N(0, 0.05) 1/s per component), alpha in -4..14 deg, beta in
+    -8..8 deg and airspeed 120..250 kt; at each, JSBSim's loads (:data:`LOAD_PROPERTIES`)
+    are compared with ``q S l`` times :meth:`AeroCoefficients.increments` at JSBSim's own
+    alpha, airspeed and dynamic pressure.
+
+    Raises
+    ------
+    aero.errors.StudyError
+        JSBSim missing (names the extra) or the file not loadable.
+    """
+    require_jsbsim()
+    rng = np.random.default_rng(seed)
+    ref = coefficients.reference
+    lengths = np.r_[np.ones(3), ref.row_lengths[3:] / FT]
+    worst = 0.0
+    with tempfile.TemporaryDirectory(prefix="windshear-jsbsim-") as folder:
+        write_aircraft(folder, system_file="windshear", loads_from_system=True)
+        (Path(folder) / "aircraft" / AIRCRAFT / "windshear.xml").write_text(text, "utf-8")
+        fdm = open_aircraft(folder)
+        for _ in range(n_conditions):
+            G = rng.normal(scale=0.05, size=(3, 3))
+            fdm["ic/h-agl-ft"] = 1500.0
+            fdm["ic/vt-kts"] = rng.uniform(120.0, 250.0)
+            fdm["ic/alpha-deg"] = rng.uniform(-4.0, 14.0)
+            fdm["ic/beta-deg"] = rng.uniform(-8.0, 8.0)
+            fdm.run_ic()
+            for name, g in zip(GRADIENT_PROPERTIES, G.reshape(9), strict=True):
+                fdm[name] = float(g)
+            fdm.suspend_integration()
+            fdm.run()
+            fdm.run()
+            fdm.resume_integration()
+            inc = coefficients.increments(G, fdm["velocities/vt-fps"] * FT, fdm["aero/alpha-rad"])
+            expected = fdm["aero/qbar-psf"] * ref.S / FT**2 * inc * lengths
+            got = np.array([fdm[p] for p in LOAD_PROPERTIES])
+            worst = max(worst, float(np.abs(got - expected).max() / np.abs(expected).max()))
+    return SystemFileCheck(n_conditions=n_conditions, max_relative_error=worst)

@@ -55,6 +55,11 @@ COMMANDS: tuple[Command, ...] = (
     Command("lateral", "studies.cli.lateral", "baseline lateral eigenvalues and calibration"),
     Command("sweep", "studies.cli.lateral", "eigenvalues over one wind gradient"),
     Command("modemap", "studies.cli.lateral", "mode structure over two wind gradients"),
+    Command(
+        "export",
+        "studies.cli.export",
+        "the wind-shear terms for a flight simulator (a JSBSim system file)",
+    ),
 )
 
 
