@@ -41,7 +41,7 @@ def test_uniform_wind_carries_the_ground_track_along(calm_and_windy):
     drift = windy.position_e - calm.position_e
     # The rotating round earth: the ground velocities differ by the wind, so the Coriolis
     # accelerations differ by at most 2 Omega |w| = 1.3e-3 m/s^2, i.e. at most 0.25 m over
-    # 20 s (observed 0.03 m); a sign or unit error in any wind component would be 100 m.
+    # 20 s (observed 0.05 m); a sign or unit error in any wind component would be 100 m.
     bound = OMEGA_EARTH * np.linalg.norm(wind) * windy.time[-1] ** 2
     np.testing.assert_allclose(drift, windy.time[:, None] * wind, rtol=0.0, atol=bound)
     assert abs(drift[-1, 1]) > 130.0  # it did drift (7 m/s west for 20 s)
