@@ -47,6 +47,7 @@ files, ``<function>``, ``<external_reactions>``).
 from __future__ import annotations
 
 import functools
+import logging
 import math
 import os
 import tempfile
@@ -419,13 +420,53 @@ def write_aircraft(folder, **options) -> Path:
     return folder
 
 
+_LOG = logging.getLogger(__name__)
+_LOGGER = []  # the installed JSBSim log backend (kept alive; JSBSim's logger is global)
+
+
+def _route_jsbsim_log(jsbsim) -> None:
+    """Send JSBSim's console messages to :mod:`logging` (library code never prints)."""
+    if _LOGGER:
+        return
+
+    class _Backend(jsbsim.FGLogger):
+        def __init__(self):
+            super().__init__()
+            self.level, self.parts = 0, []
+
+        def set_level(self, level):
+            self.level, self.parts = int(level), []
+
+        def file_location(self, filename, line):
+            self.parts.append(f"{filename}:{line}: ")
+
+        def message(self, message):
+            self.parts.append(message)
+
+        def format(self, fmt):
+            pass
+
+        def flush(self):
+            text = " ".join("".join(self.parts).split())
+            self.parts = []
+            if text:
+                warn = self.level >= int(jsbsim.LogLevel.WARN)
+                _LOG.log(logging.WARNING if warn else logging.DEBUG, "JSBSim: %s", text)
+
+    backend = _Backend()
+    jsbsim.set_logger(backend)
+    _LOGGER.append(backend)
+
+
 def open_aircraft(folder):
     """A ``jsbsim.FGFDMExec`` with the 737 copy in ``folder`` loaded (engines and systems
-    from the package, read only), JSBSim's console output switched off (its debug level
-    is process-wide: ``jsbsim.FGJSBBase().debug_lvl = 0``)."""
+    from the package, read only). JSBSim's messages go to :mod:`logging` (logger
+    ``studies.jsbsim``: warnings as WARNING, the rest as DEBUG) instead of the console;
+    JSBSim's log backend and debug level are process-wide settings of the jsbsim module."""
     jsbsim = require_jsbsim()
     root = _package_root(jsbsim)
-    # JSBSim's banner and trim messages go to the C-level stdout; its level is global.
+    # JSBSim's messages go to logging; its debug level (global) keeps them few
+    _route_jsbsim_log(jsbsim)
     jsbsim.FGJSBBase().debug_lvl = 0
     fdm = jsbsim.FGFDMExec(str(folder), None)
     fdm.set_debug_level(0)
@@ -564,6 +605,7 @@ class JSBSimRun:
     wind_e : (n, 3) [m/s], wind set at the c.g., NED
     gradient_b : (n, 3, 3) [1/s], body-axis wind gradient at the c.g.
     airspeed, alpha, beta : (n,) [m/s, rad, rad]
+    dynamic_pressure : (n,) [Pa], JSBSim's ``aero/qbar-psf``
     phi, theta, psi : (n,) [rad], bank, pitch and heading
     rates_b : (n, 3) [rad/s], body rates p, q, r
     controls : (n, 4) [-], travel fractions in the order of CONTROL_NAMES
@@ -586,6 +628,7 @@ class JSBSimRun:
     airspeed: np.ndarray
     alpha: np.ndarray
     beta: np.ndarray
+    dynamic_pressure: np.ndarray
     phi: np.ndarray
     theta: np.ndarray
     psi: np.ndarray
@@ -613,6 +656,7 @@ class JSBSimRun:
             "airspeed": (n,),
             "alpha": (n,),
             "beta": (n,),
+            "dynamic_pressure": (n,),
             "phi": (n,),
             "theta": (n,),
             "psi": (n,),
@@ -988,7 +1032,7 @@ def fly_approach(
                 vel=vel,
                 wind=wind,
                 G_b=G_b,
-                air=(V, alpha, beta),
+                air=(V, alpha, beta, x[15] * _PSF),
                 euler=(phi, theta, psi),
                 rates=x[9:12],
                 controls=x[16:20],
@@ -1017,6 +1061,7 @@ class _Recorder:
             "airspeed": np.zeros(n),
             "alpha": np.zeros(n),
             "beta": np.zeros(n),
+            "dynamic_pressure": np.zeros(n),
             "phi": np.zeros(n),
             "theta": np.zeros(n),
             "psi": np.zeros(n),
@@ -1040,7 +1085,7 @@ class _Recorder:
         a["velocity_e"][k] = vel
         a["wind_e"][k] = wind
         a["gradient_b"][k] = G_b
-        a["airspeed"][k], a["alpha"][k], a["beta"][k] = air
+        a["airspeed"][k], a["alpha"][k], a["beta"][k], a["dynamic_pressure"][k] = air
         a["phi"][k], a["theta"][k], a["psi"][k] = euler
         a["rates_b"][k] = rates
         a["controls"][k] = controls

@@ -124,6 +124,37 @@ def test_external_reactions_jsbsim_reports_equal_what_was_set(sheared):
     np.testing.assert_allclose(run.external_moment_b, expected, atol=1e-12 * scale_m)
 
 
+def test_loads_set_are_eq_11_on_the_projects_coefficients(sheared):
+    # Rebuilt here from the recorded air data: C_X = (alpha C + D) . G_b l/(2V) written out
+    # with explicit sums, lift normal to the airspeed in the plane of symmetry, drag
+    # against it, side force along body y (aero/coefficients.py conventions).
+    _, run = sheared
+    c = jsb._default_coefficients()
+    ref = c.reference
+    lengths = np.array([ref.c, ref.c, ref.b, ref.b, ref.c, ref.b])
+    for k in range(0, run.time.size, 97):
+        a, b, V = run.alpha[k], run.beta[k], run.airspeed[k]
+        g = run.gradient_b[k].reshape(9)
+        C_X = np.array(
+            [sum((a * c.C[i, j] + c.D[i, j]) * g[j] for j in range(9)) for i in range(6)]
+        )
+        C_X *= lengths / (2.0 * V)
+        qs = run.dynamic_pressure[k] * ref.S
+        lift = qs * C_X[0] * np.array([math.sin(a), 0.0, -math.cos(a)])
+        drag = (
+            -qs
+            * C_X[1]
+            * np.array([math.cos(a) * math.cos(b), math.sin(b), math.sin(a) * math.cos(b)])
+        )
+        side = qs * C_X[2] * np.array([0.0, 1.0, 0.0])
+        scale = qs * np.abs(C_X).max() * ref.b
+        # 1e-12 of the largest load: the same arithmetic in another order
+        np.testing.assert_allclose(run.shear_force_b[k], lift + drag + side, atol=1e-12 * scale)
+        np.testing.assert_allclose(
+            run.shear_moment_b[k], qs * C_X[3:] * lengths[3:], atol=1e-12 * scale
+        )
+
+
 def test_body_gradient_is_the_fields_rotated_into_jsbsims_attitude(sheared):
     G_e, run = sheared
     T = earth_to_body(run.phi, run.theta, run.psi)
