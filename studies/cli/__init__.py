@@ -65,6 +65,11 @@ COMMANDS: tuple[Command, ...] = (
         "studies.cli.campaign",
         "many encounters over a designed set of cases, on Dask, results in a Zarr store",
     ),
+    Command(
+        "export",
+        "studies.cli.export",
+        "the wind-shear terms for a flight simulator (a JSBSim system file)",
+    ),
 )
 
 
