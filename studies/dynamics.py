@@ -75,13 +75,16 @@ def run_path_modes(
 @dataclass(frozen=True)
 class ModelRow:
     """One model and term set: Dutch-roll damping and roll-root changes [-] over the
-    representative dW/dZ range (2-D closure) and along the encounter path (min, max)."""
+    representative range of dW/dZ (2-D closure) and of dW/dX alone (on the paper's path the
+    largest C_l_psi comes from W_X), and along the encounter path (min, max)."""
 
     model: str
     terms: str
     reference_attitude: str
     sweep_dutch_roll: tuple[float, float]
     sweep_roll: tuple[float, float]
+    sweep_wx_dutch_roll: tuple[float, float]
+    sweep_wx_roll: tuple[float, float]
     path_dutch_roll: tuple[float, float]
     path_roll: tuple[float, float]
     path_dutch_roll_valid: float
@@ -114,6 +117,16 @@ def model_rows(
                 reference_attitude=plane.reference_attitude,
             )
             ch = mode_changes(sw, plane.model)
+            sw_x = sweep_gradient(
+                plane.model,
+                plane.coefficients,
+                gradient="W_X",
+                values=values,
+                closure="none",
+                terms=t,
+                reference_attitude=plane.reference_attitude,
+            )
+            ch_x = mode_changes(sw_x, plane.model)
             pm = path_modes(
                 plane.model,
                 plane.coefficients,
@@ -131,6 +144,8 @@ def model_rows(
                     reference_attitude=str(plane.reference_attitude),
                     sweep_dutch_roll=_span(ch.dutch_roll_damping),
                     sweep_roll=_span(ch.roll_root),
+                    sweep_wx_dutch_roll=_span(ch_x.dutch_roll_damping),
+                    sweep_wx_roll=_span(ch_x.roll_root),
                     path_dutch_roll=_span(pm.dutch_roll_damping_change),
                     path_roll=_span(pm.roll_root_change),
                     path_dutch_roll_valid=float(np.mean(valid)),

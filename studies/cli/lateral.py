@@ -165,6 +165,10 @@ def _attitude(value: str):
         raise LateralModelError(
             f"--attitude must be 'level', 'trim' or an angle in deg, got {value!r}"
         ) from exc
+    if not math.isfinite(angle) or abs(angle) >= math.pi / 2:
+        raise LateralModelError(
+            f"--attitude must be a pitch attitude between -90 and 90 deg, got {value} deg"
+        )
     return angle
 
 

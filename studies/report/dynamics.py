@@ -105,7 +105,9 @@ def study_dynamics(options, shared: dict) -> StudyOutput:
                 f"Dutch-roll damping and roll root, {r.model} model, {r.terms} terms",
                 "15-25 % over representative shear ranges",
                 f"dW/dZ {REPRESENTATIVE[0]:+.2f}..{REPRESENTATIVE[1]:+.2f} 1/s (2-D closure): "
-                f"Dutch roll {_pct(r.sweep_dutch_roll)}, roll {_pct(r.sweep_roll)}; along "
+                f"Dutch roll {_pct(r.sweep_dutch_roll)}, roll {_pct(r.sweep_roll)}; dW/dX "
+                f"alone: Dutch roll {_pct(r.sweep_wx_dutch_roll)}, roll "
+                f"{_pct(r.sweep_wx_roll)}; along "
                 f"the path: Dutch roll {_pct(r.path_dutch_roll)}, roll {_pct(r.path_roll)}",
                 max(abs(r.sweep_dutch_roll[0]), abs(r.sweep_dutch_roll[1])),
                 f"peak |change| {100 * max(map(abs, r.sweep_dutch_roll)):.0f} % / "

@@ -70,11 +70,14 @@ def test_json_carries_the_interface_fields(tmp_path, capsys):
     ds = open_results(tmp_path / "s.zarr")
     roll = ds.peak_roll_authority_pct.values
     s = doc["summary"]["peak_roll_authority_pct"]
-    # the summary is the store's numbers: min/max exactly, the median by its definition
-    # (two middle values of six, averaged; 1e-15: one addition and halving)
-    assert (s["min"], s["max"], s["n"]) == (roll.min(), roll.max(), 6)
+    # the summary is the store's numbers: min/max as JSON prints them (15 significant
+    # digits, studies.cli.jsonout), the median by its definition (two middle values of six,
+    # averaged; 1e-14: the 15-digit rounding plus one addition and halving)
+    assert s["n"] == 6
+    assert s["min"] == pytest.approx(roll.min(), rel=1e-14)
+    assert s["max"] == pytest.approx(roll.max(), rel=1e-14)
     mid = np.sort(roll)[2:4]
-    assert s["p50"] == pytest.approx(mid.mean(), rel=1e-15)
+    assert s["p50"] == pytest.approx(mid.mean(), rel=1e-14)
     # worst cases: the largest allocation fractions, largest first
     frac = ds.peak_allocation_fraction.values
     assert [w["index"] for w in doc["worst_cases"]] == list(np.argsort(-frac)[:5])
@@ -148,8 +151,10 @@ def test_replay_recomputes_a_case_bit_for_bit(tmp_path, capsys):
     replay = run_json(capsys, spec, "--out", tmp_path / "s.zarr", "--replay", worst["index"])
     ds = open_results(tmp_path / "s.zarr")
     for name, m in replay["metrics"].items():
-        # JSON floats round-trip exactly: the case alone gives the store's bits
-        assert m["value"] == ds[name].values[worst["index"]], name
+        # the JSON prints 15 significant digits (studies.cli.jsonout): the case alone gives
+        # the store's number to every printed digit (bit-for-bit identity of the runs
+        # themselves is tested on the Python side in test_campaign.py)
+        assert m["value"] == float(f"{ds[name].values[worst['index']]:.15g}"), name
 
 
 def test_worst_case_command_is_a_windshear_encounter_that_agrees(tmp_path, capsys):
@@ -197,8 +202,17 @@ def test_ctrl_c_keeps_what_was_computed_and_the_rerun_finishes(tmp_path):
             break
         time.sleep(0.02)
     assert proc.poll() is None, "the run ended before it could be interrupted"
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
+    # A solver in the middle of a solve may take the signal for itself (CasADi's plugins
+    # install their own SIGINT handlers); like a user, press Ctrl-C again after a second.
+    for _ in range(20):
+        proc.send_signal(signal.SIGINT)
+        try:
+            out, err = proc.communicate(timeout=1.0)
+            break
+        except subprocess.TimeoutExpired:
+            continue
+    else:
+        out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "run the same command again to resume" in err
     cut = open_results(store)
