@@ -179,8 +179,9 @@ def test_worst_case_command_is_a_windshear_encounter_that_agrees(tmp_path, capsy
 
 @pytest.mark.slow
 def test_ctrl_c_keeps_what_was_computed_and_the_rerun_finishes(tmp_path):
-    # a real SIGINT to a real process, in the middle of a serial run
-    text = SMALL.replace("samples = 6", "samples = 150")
+    # a real SIGINT to a real process, in the middle of a serial run: 300 cases (about
+    # 4 s on this machine; 150 finished within 2 s, before the signal could arrive)
+    text = SMALL.replace("samples = 6", "samples = 300")
     spec = write(tmp_path, text)
     store = tmp_path / "s.zarr"
     cmd = [
@@ -202,22 +203,13 @@ def test_ctrl_c_keeps_what_was_computed_and_the_rerun_finishes(tmp_path):
             break
         time.sleep(0.02)
     assert proc.poll() is None, "the run ended before it could be interrupted"
-    # A solver in the middle of a solve may take the signal for itself (CasADi's plugins
-    # install their own SIGINT handlers); like a user, press Ctrl-C again after a second.
-    for _ in range(20):
-        proc.send_signal(signal.SIGINT)
-        try:
-            out, err = proc.communicate(timeout=1.0)
-            break
-        except subprocess.TimeoutExpired:
-            continue
-    else:
-        out, err = proc.communicate(timeout=60)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "run the same command again to resume" in err
     cut = open_results(store)
     n_cut = int(cut.chunk_done.values.sum())
-    assert 1 <= n_cut < 75
+    assert 1 <= n_cut < 150
     # every chunk marked done holds numbers, every other chunk none
     done_cases = np.repeat(cut.chunk_done.values == 1, 2)
     assert np.isfinite(cut.peak_roll_authority_pct.values[done_cases]).all()
