@@ -113,6 +113,9 @@ def baseline_roots(eigenvalues: np.ndarray) -> np.ndarray:
     return np.array([dr.real, dr.imag, real[0], real[1]])
 
 
+#: Gauss-Newton iterations without halving the residual after which a freed subset is
+#: given up (deterministic; every converging subset of the shipped data takes <= 8).
+STALL = 8
 #: Mass-data entries that a calibration may free besides the derivatives.
 INERTIA_NAMES: tuple[str, ...] = ("I_xx", "I_zz")
 
@@ -162,10 +165,22 @@ def _state_matrix(airplane: AirplaneData, base, freed, x) -> np.ndarray:
 
 
 def _state_matrices(airplane: AirplaneData, base, freed, X) -> np.ndarray:
-    """(k, 5, 5) uniform-flow A (stability axes) for k rows of log changes ``X`` (k, n):
-    the equations of :func:`lateral.model._matrices` on arrays, without a data object or a
-    python-control system per evaluation (checked against it in the tests)."""
+    """(k, 5, 5) uniform-flow A (stability axes) for k rows of log changes ``X`` (k, n) of
+    the ``freed`` names (see :func:`_state_matrices_full`)."""
     X = np.atleast_2d(np.asarray(X, dtype=float))
+    names = DERIVATIVE_NAMES + INERTIA_NAMES
+    L = np.zeros((X.shape[0], len(names)))
+    for j, n in enumerate(freed):
+        L[:, names.index(n)] = X[:, j]
+    return _state_matrices_full(airplane, base, L)
+
+
+def _state_matrices_full(airplane: AirplaneData, base, L) -> np.ndarray:
+    """(k, 5, 5) uniform-flow A (stability axes) for k rows of log changes ``L`` (k, 11)
+    of every name of ``DERIVATIVE_NAMES + INERTIA_NAMES``: the equations of
+    :func:`lateral.model._matrices` on arrays, without a data object or a python-control
+    system per evaluation (checked against it in the tests)."""
+    X = L
     k = X.shape[0]
     c = airplane.condition
     V, g, m = c.V, c.g, airplane.mass.mass
@@ -176,9 +191,7 @@ def _state_matrices(airplane: AirplaneData, base, freed, X) -> np.ndarray:
     vals = np.array(
         [getattr(base, n) for n in DERIVATIVE_NAMES] + [airplane.mass.I_xx, airplane.mass.I_zz]
     )
-    vals = np.broadcast_to(vals, (k, vals.size)).copy()
-    for j, n in enumerate(freed):
-        vals[:, names.index(n)] *= np.exp(X[:, j])
+    vals = vals * np.exp(X)
     d = dict(zip(names, vals.T, strict=True))
     # body inertias -> stability axes at alpha0 (x-z block of R J R^T)
     ca, sa = math.cos(c.alpha0), math.sin(c.alpha0)
@@ -219,10 +232,16 @@ def _solve(airplane: AirplaneData, base, freed, target, *, tol=1e-12, max_iter=5
 
     x = np.zeros(len(freed))
     scale = np.abs(target)
+    history = []
     for _ in range(max_iter):
         f, jac = F_and_jacobian(x)
         if np.all(np.abs(f) <= tol * scale):
             return x, f
+        # give up on a subset that makes no progress: the residual (relative to the
+        # targets) not halved over STALL iterations (converging subsets take <= 8 in all)
+        history.append(float(np.max(np.abs(f) / scale)))
+        if len(history) > STALL and history[-1] > 0.5 * min(history[:-STALL]):
+            break
         # minimum-norm Gauss-Newton: x_new = argmin |x| s.t. f + jac (x_new - x) = 0
         x_new = np.linalg.lstsq(jac, jac @ x - f, rcond=None)[0]
         step = x_new - x
@@ -233,6 +252,75 @@ def _solve(airplane: AirplaneData, base, freed, target, *, tol=1e-12, max_iter=5
     if np.all(np.abs(f) <= 1e-8 * scale):
         return x, f
     raise LateralModelError(f"calibration freeing {freed} did not converge (residual {f})")
+
+
+def _solve_or_none(airplane, base, freed, target):
+    try:
+        return _solve(airplane, base, freed, target)
+    except (LateralModelError, np.linalg.LinAlgError):
+        return None
+
+
+def _roots_or_nan(eig: np.ndarray) -> np.ndarray:
+    """Rows of :func:`_baseline_roots_batch`, NaN where a row lacks the structure."""
+    out = np.full((eig.shape[0], 4), np.nan)
+    k = eig.shape[0]
+    keep = np.ones(eig.shape, dtype=bool)
+    keep[np.arange(k), np.argmin(np.abs(eig), axis=1)] = False
+    rest = eig[keep].reshape(k, 4)
+    tol = 1e-9 * np.maximum(1.0, np.max(np.abs(rest), axis=1, keepdims=True))
+    ok = (np.abs(rest.imag) > tol).sum(axis=1) == 2
+    if np.any(ok):
+        out[ok] = _baseline_roots_batch(eig[ok])
+    return out
+
+
+def _solve_all(airplane, base, subsets, target, *, tol=1e-12, max_iter=50):
+    """:func:`_solve` for many freed subsets at once (same steps, one batched eigenvalue
+    call per iteration for every subset still running); None where one fails."""
+    names = DERIVATIVE_NAMES + INERTIA_NAMES
+    S, n, h = len(subsets), len(target), 1e-6
+    cols = np.array([[names.index(f) for f in fr] for fr in subsets])  # (S, n)
+    X = np.zeros((S, n))
+    scale = np.abs(target)
+    steps = np.vstack([np.zeros(n), h * np.eye(n), -h * np.eye(n)])  # (2n+1, n)
+    running = np.ones(S, dtype=bool)
+    done: list = [None] * S
+    history = [[] for _ in range(S)]
+    for _ in range(max_iter):
+        idx = np.flatnonzero(running)
+        if idx.size == 0:
+            break
+        local = X[idx][:, None, :] + steps[None]  # (s, 2n+1, n)
+        L = np.zeros(local.shape[:2] + (len(names),))
+        rows = np.arange(idx.size)[:, None, None]
+        L[rows, np.arange(steps.shape[0])[None, :, None], cols[idx][:, None, :]] = local
+        eig = np.linalg.eigvals(_state_matrices_full(airplane, base, L.reshape(-1, len(names))))
+        roots = _roots_or_nan(eig).reshape(idx.size, steps.shape[0], n) - target
+        f = roots[:, 0]
+        jac = np.transpose(roots[:, 1 : n + 1] - roots[:, n + 1 :], (0, 2, 1)) / (2 * h)
+        for i_loc, s_i in enumerate(idx):
+            fi, ji = f[i_loc], jac[i_loc]
+            if not (np.all(np.isfinite(fi)) and np.all(np.isfinite(ji))):
+                running[s_i] = False
+                continue
+            if np.all(np.abs(fi) <= tol * scale):
+                done[s_i] = (X[s_i].copy(), fi.copy())
+                running[s_i] = False
+                continue
+            hist = history[s_i]
+            hist.append(float(np.max(np.abs(fi) / scale)))
+            if len(hist) > STALL and hist[-1] > 0.5 * min(hist[:-STALL]):
+                running[s_i] = False
+                continue
+            x_new = np.linalg.lstsq(ji, ji @ X[s_i] - fi, rcond=None)[0]
+            step = x_new - X[s_i]
+            big = np.max(np.abs(step))
+            X[s_i] = X[s_i] + (step if big <= 1.0 else step / big)
+    for s_i in np.flatnonzero(running):  # out of iterations: accept a near-converged one
+        sol = _solve_or_none(airplane, base, subsets[s_i], target)
+        done[s_i] = sol
+    return done
 
 
 def calibrate(
@@ -291,12 +379,16 @@ def calibrate(
         subsets = [tuple(free)]
     best = None
     candidates = []
-    for freed in subsets:
-        try:
-            x, f = _solve(airplane, base_set, freed, target)
-        except (LateralModelError, np.linalg.LinAlgError):
+    solutions = (
+        [_solve_or_none(airplane, base_set, subsets[0], target)]
+        if len(subsets) == 1
+        else _solve_all(airplane, base_set, subsets, target)
+    )
+    for freed, sol in zip(subsets, solutions, strict=True):
+        if sol is None:
             candidates.append((freed, float("nan")))
             continue
+        x, f = sol
         norm = float(np.linalg.norm(x))
         candidates.append((freed, norm))
         if best is None or norm < best[0] - 1e-12:

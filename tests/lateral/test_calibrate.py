@@ -136,3 +136,24 @@ def test_calibration_can_free_inertias_instead_of_rates():
     assert np.abs(cal.residuals).max() <= 1e-10  # the solver's convergence bound [1/s]
     with pytest.raises(LateralModelError, match="cannot free 'I_yy'"):
         calibrate(data, base=base, free=("I_yy", "C_l_p", "C_n_r", "C_l_beta"))
+
+
+def test_batched_subset_search_equals_the_subset_by_subset_solve():
+    """The search over every freed subset runs all subsets in one batched eigenvalue call
+    per iteration; each converged subset equals the one-subset Gauss-Newton solve (same
+    iteration, so to 1e-12 in the log changes) and the failures are the same."""
+    import itertools
+
+    from lateral.calibrate import PAPER_BASELINE, _solve_all, _solve_or_none
+
+    data = load_airplane()
+    base = data.base("roskam-j")
+    names = [n for n in DERIVATIVE_NAMES if getattr(base, n) != 0.0]
+    subsets = list(itertools.combinations(names, 4))
+    target = PAPER_BASELINE.vector()
+    batch = _solve_all(data, base, subsets, target)
+    for freed, got in zip(subsets, batch, strict=True):
+        want = _solve_or_none(data, base, freed, target)
+        assert (got is None) == (want is None), freed
+        if got is not None:
+            assert np.abs(got[0] - want[0]).max() <= 1e-12, freed
