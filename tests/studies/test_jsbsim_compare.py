@@ -1,0 +1,75 @@
+"""JSBSim's 737 beside the project's rigid body (studies.jsbsim.compare_open_loop).
+
+The open-loop driver of the project's model is checked against what its equations must do
+(a trim stays a trim; a uniform wind only carries the airplane along: its density is
+constant, so this is exact up to rounding), and the JSBSim side against its open-loop
+promise (controls held at trim)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from aero.wind import LinearWind, UniformWind
+from lateral.airplane import consistent_airplane
+from studies import jsbsim as jsb
+from studies.encounter import GlidePath
+
+pytest.importorskip("jsbsim")  # installed by the test extra; a clear skip if not
+
+PATH = GlidePath(crossing_height=512.0)
+
+
+@pytest.fixture(scope="module")
+def body():
+    return consistent_airplane().rigid_body(terms="full")
+
+
+def test_rigid_body_driver_holds_its_trim_on_the_glide_path(body):
+    run = jsb.fly_rigid_body(body, UniformWind([0.0, 0.0, 0.0]), path=PATH, duration=5.0)
+    assert run.stopped == ""
+    # 1e-9 m/s and 1e-6 m: the trim residual is 1e-16 m/s^2; what remains is RK4 rounding
+    np.testing.assert_allclose(run.airspeed, PATH.ground_speed, rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(run.glide_path_deviation, 0.0, atol=1e-6)
+    assert run.position_e[-1, 0] - run.position_e[0, 0] == pytest.approx(
+        5.0 * PATH.ground_speed * np.cos(PATH.gamma), rel=1e-9
+    )
+
+
+def test_rigid_body_driver_drifts_exactly_with_a_uniform_wind(body):
+    wind = np.array([5.0, -7.0, 1.5])
+    calm = jsb.fly_rigid_body(body, UniformWind([0.0, 0.0, 0.0]), path=PATH, duration=5.0)
+    windy = jsb.fly_rigid_body(body, UniformWind(wind), path=PATH, duration=5.0)
+    # constant density and a zero gradient: the air-relative equations are the same, so
+    # only rounding (1e-9 m over 360 m) separates the drift from w t
+    drift = windy.position_e - calm.position_e
+    np.testing.assert_allclose(drift, windy.time[:, None] * wind, rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(windy.airspeed, calm.airspeed, rtol=0.0, atol=1e-12)
+
+
+def test_open_loop_jsbsim_holds_its_controls_at_trim():
+    # a sheared wind so that something happens; 5 s keeps it short
+    G_e = np.array([[0.0, 0.0, -0.01], [0.0, 0.0, 0.0], [0.02, 0.0, 0.0]])
+    field = LinearWind([0.0, 0.0, 0.0], G_e, origin=[-3000.0, 0.0, -669.0])
+    comparison = jsb.compare_open_loop(field, path=PATH, duration=5.0)
+    for run in comparison.jsbsim:
+        # elevator, aileron, throttle exactly constant; the rudder moves with the 737's own
+        # yaw damper only (it stays on)
+        held = [jsb.CONTROL_NAMES.index(n) for n in ("elevator", "aileron", "throttle")]
+        assert np.ptp(run.controls[:, held], axis=0).max() == 0.0
+    assert not comparison.jsbsim[0].gradient_terms and comparison.jsbsim[1].gradient_terms
+    assert comparison.project[0].terms == "none" and comparison.project[0].wind_inertia
+    assert comparison.project[1].terms == "full" and comparison.project[1].wind_inertia
+    # the gradient terms act in both: JSBSim's external reactions and the project's full set
+    assert np.abs(comparison.jsbsim[1].shear_moment_b).max() > 1e3
+    assert not np.allclose(comparison.project[0].theta, comparison.project[1].theta)
+
+
+def test_model_run_is_read_only(body):
+    run = jsb.fly_rigid_body(
+        replace(body, terms="none"), UniformWind([0.0, 0.0, 0.0]), path=PATH, duration=0.1
+    )
+    with pytest.raises(ValueError):
+        run.airspeed[0] = 1.0
