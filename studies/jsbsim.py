@@ -993,7 +993,7 @@ def fly_approach(
             pos[2] = -x[2] * FT
             phi, theta, psi, V, alpha, beta = x[3], x[4], x[5], x[6] * FT, x[7], x[8]
             vel = np.array(x[12:15]) * FT
-            where = f"at t = {t:.2f} s, position {np.round(pos, 1).tolist()} m (NED)"
+            where = _Where(t, pos)
             if pos[2] > 0.0 or x[20] > 0.5:
                 stop = f"the airplane reached the ground {where}"
                 break
@@ -1048,6 +1048,16 @@ def fly_approach(
     if stop is not None:
         raise JSBSimFlightError(f"JSBSim flight stopped: {stop}", run)
     return run
+
+
+class _Where:
+    """'at t = ..., position ...' for a stop message, formatted only when one is made."""
+
+    def __init__(self, t: float, pos: np.ndarray):
+        self.t, self.pos = t, pos
+
+    def __format__(self, spec: str) -> str:
+        return f"at t = {self.t:.2f} s, position {np.round(self.pos, 1).tolist()} m (NED)"
 
 
 class _Recorder:
