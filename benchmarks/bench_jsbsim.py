@@ -27,6 +27,7 @@ import numpy as np
 from aero.wind import get_preset
 from studies import jsbsim as jsb
 from studies.encounter import GlidePath
+from studies.jsbsim.flight import _trim
 
 DURATION = 60.0
 
@@ -37,7 +38,7 @@ def bare_run(path) -> float:
         jsb.write_aircraft(folder)
         fdm = jsb.open_aircraft(folder)
         fdm.set_dt(1.0 / jsb.NATIVE_RATE_HZ)
-        jsb._trim(fdm, jsbsim, path, np.zeros(3), path.ground_speed, "ground")
+        _trim(fdm, jsbsim, path, np.zeros(3), path.ground_speed, "ground")
         n = int(round(DURATION * jsb.NATIVE_RATE_HZ))
         t0 = time.perf_counter()
         for _ in range(n):
@@ -61,7 +62,7 @@ def main() -> None:
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 3
     preset = get_preset("vicroy")
     path = GlidePath(crossing_height=preset.crossing_height)
-    coefficients = jsb._default_coefficients()
+    coefficients = jsb.default_coefficients()
     bare = min(bare_run(path) for _ in range(repeats))
     plain = min(harness_run(preset.field, path, coefficients, False) for _ in range(repeats))
     terms = min(harness_run(preset.field, path, coefficients, True) for _ in range(repeats))

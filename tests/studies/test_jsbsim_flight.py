@@ -129,7 +129,7 @@ def test_loads_set_are_eq_11_on_the_projects_coefficients(sheared):
     # with explicit sums, lift normal to the airspeed in the plane of symmetry, drag
     # against it, side force along body y (aero/coefficients.py conventions).
     _, run = sheared
-    c = jsb._default_coefficients()
+    c = jsb.default_coefficients()
     ref = c.reference
     lengths = np.array([ref.c, ref.c, ref.b, ref.b, ref.c, ref.b])
     for k in range(0, run.time.size, 97):

@@ -1,0 +1,665 @@
+"""JSBSim's 737 flown down a glide path through any wind field (see :mod:`studies.jsbsim`)."""
+
+from __future__ import annotations
+
+import functools
+import math
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+
+from aero.checks import finite_number, frozen_array
+from aero.coefficients import AeroCoefficients
+from aero.errors import StudyError
+from aero.units import FT, INCH, KT, LBF
+from studies.jsbsim.aircraft import (
+    AIRCRAFT,
+    REACTION_FORCES,
+    REACTION_MOMENTS,
+    _location,
+    aircraft_definition,
+    open_aircraft,
+    write_aircraft,
+)
+from studies.jsbsim.names import (
+    _PSF,
+    require_jsbsim,
+)
+
+# ----------------------------------------------------------------------------------------
+# the approach autopilot
+
+
+@dataclass(frozen=True)
+class ApproachAutopilot:
+    """Gains of a small approach autopilot for JSBSim's 737 (classical loops).
+
+    Pitch: ``theta_cmd = theta_trim - k_h dh - k_hdot dh_dot`` (dh: height above the glide
+    path [m]); elevator command ``= trim + k_theta (theta - theta_cmd) + k_q q`` (JSBSim's
+    positive elevator command is nose down). Speed: throttle ``= trim + k_v d_v + k_vi
+    int d_v`` (d_v = airspeed error [m/s], negative when slow). Roll: ``phi_cmd = -k_y y -
+    k_ydot y_dot`` (y: distance right of the track [m]) limited to ``max_bank``; aileron
+    command ``= trim + k_phi (phi_cmd - phi) - k_p p``. The 737's own yaw damper stays on.
+    ``track_path=False`` holds the trim pitch attitude and wings level instead of the
+    path (air-relative only: what a uniform wind must not change).
+
+    Units: k_h [rad/m], k_hdot [rad/(m/s)], k_theta [1/rad], k_q [1/(rad/s)], k_v
+    [1/(m/s)], k_vi [1/m], k_y [rad/m], k_ydot [rad/(m/s)], k_phi [1/rad], k_p [1/(rad/s)],
+    max_bank [rad]; commands are JSBSim's normalised ones (-1..1, throttle 0..1).
+    """
+
+    k_h: float = 0.004
+    k_hdot: float = 0.012
+    k_theta: float = 10.0
+    k_q: float = 4.0
+    k_v: float = 0.08
+    k_vi: float = 0.01
+    k_y: float = 0.002
+    k_ydot: float = 0.03
+    k_phi: float = 2.0
+    k_p: float = 1.0
+    max_bank: float = math.radians(25.0)
+    track_path: bool = True
+
+    def __post_init__(self):
+        for name in (
+            "k_h",
+            "k_hdot",
+            "k_theta",
+            "k_q",
+            "k_v",
+            "k_vi",
+            "k_y",
+            "k_ydot",
+            "k_phi",
+            "k_p",
+        ):
+            value = finite_number(getattr(self, name), name, "(see the class notes)", StudyError)
+            object.__setattr__(self, name, value)
+        bank = finite_number(self.max_bank, "max_bank", "rad", StudyError)
+        if not 0.0 < bank < 0.5 * math.pi:
+            raise StudyError(f"max_bank must be in (0, 90) deg, got {math.degrees(bank):.4g} deg")
+        object.__setattr__(self, "max_bank", bank)
+
+
+# ----------------------------------------------------------------------------------------
+# the flight
+
+#: Control surfaces and throttle recorded, in the order of JSBSimRun.controls.
+CONTROL_NAMES: tuple[str, ...] = ("elevator", "aileron", "rudder", "throttle")
+#: JSBSim positions as travel fractions (-1..1; throttle 0..1), order of CONTROL_NAMES.
+_CONTROL_POSITIONS = (
+    "fcs/elevator-pos-norm",
+    "fcs/left-aileron-pos-norm",
+    "fcs/rudder-pos-norm",
+    "fcs/throttle-pos-norm",
+)
+#: JSBSim's native integration rate [Hz] (its default time step, 1/120 s).
+NATIVE_RATE_HZ = 120.0
+#: Landing configuration of the 737 copy: flap and gear commands (0..1).
+FLAPS = 1.0
+GEAR = 1.0
+#: Angle of attack range [deg] in which the shear coefficients are applied; a flight
+#: that leaves it stops (aero.solver.ALPHA_LINEAR_RANGE_DEG).
+ALPHA_RANGE_DEG = (-5.0, 15.0)
+#: Accepted values of ``fly_approach(trim_reference=...)``.
+TRIM_REFERENCES: tuple[str, ...] = ("ground", "air")
+
+
+def _read_only(value, shape, name) -> np.ndarray:
+    return frozen_array(value, shape, name, StudyError, finite=False)
+
+
+@dataclass(frozen=True)
+class JSBSimTrim:
+    """The trimmed approach of JSBSim's 737 (air-relative, in the wind at the start).
+
+    Attributes
+    ----------
+    airspeed : float [m/s], true airspeed
+    alpha, theta, psi : float [rad], angle of attack, pitch angle, heading
+    gamma_air : float [rad], air-relative flight-path angle (positive climbing)
+    throttle : float [-], throttle position (0..1)
+    elevator : float [-], elevator position as a fraction of its travel
+    aileron : float [-], JSBSim's trimmed aileron command (-1..1)
+    wind_e : (3,) array [m/s], the wind at the start point (NED)
+    """
+
+    airspeed: float
+    alpha: float
+    theta: float
+    psi: float
+    gamma_air: float
+    throttle: float
+    elevator: float
+    aileron: float
+    wind_e: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "wind_e", _read_only(self.wind_e, (3,), "wind_e"))
+
+
+@dataclass(frozen=True)
+class JSBSimRun:
+    """Time histories of JSBSim's 737 on the approach (SI, radians; n samples).
+
+    Sample k is the state at ``time[k]`` with the wind, the loads and the controls set
+    for the step that follows it; ``external_force_b`` and ``external_moment_b`` are what
+    JSBSim reports after that step (the moment about the c.g., including that of the
+    forces at AERORP, ``arm_b`` from the c.g. to AERORP).
+
+    Attributes
+    ----------
+    time : (n,) [s]
+    position_e : (n, 3) [m], c.g. in the wind field's NED axes
+    velocity_e : (n, 3) [m/s], ground velocity, NED
+    wind_e : (n, 3) [m/s], wind set at the c.g., NED
+    gradient_b : (n, 3, 3) [1/s], body-axis wind gradient at the c.g.
+    airspeed, alpha, beta : (n,) [m/s, rad, rad]
+    dynamic_pressure : (n,) [Pa], JSBSim's ``aero/qbar-psf``
+    phi, theta, psi : (n,) [rad], bank, pitch and heading
+    rates_b : (n, 3) [rad/s], body rates p, q, r
+    controls : (n, 4) [-], travel fractions in the order of CONTROL_NAMES
+    glide_path_deviation : (n,) [m], height above the glide path
+    lateral_deviation : (n,) [m], distance right of the track
+    shear_force_b, shear_moment_b : (n, 3) [N, N m], gradient loads set (zero when
+        ``gradient_terms`` is False), moments about the coefficients' reference point
+    external_force_b, external_moment_b : (n, 3) [N, N m], as JSBSim reports them
+    arm_b : (n, 3) [m], body-axis vector from the c.g. to AERORP
+    gradient_terms : bool
+    rate_hz : float [Hz]
+    trim : JSBSimTrim
+    """
+
+    time: np.ndarray
+    position_e: np.ndarray
+    velocity_e: np.ndarray
+    wind_e: np.ndarray
+    gradient_b: np.ndarray
+    airspeed: np.ndarray
+    alpha: np.ndarray
+    beta: np.ndarray
+    dynamic_pressure: np.ndarray
+    phi: np.ndarray
+    theta: np.ndarray
+    psi: np.ndarray
+    rates_b: np.ndarray
+    controls: np.ndarray
+    glide_path_deviation: np.ndarray
+    lateral_deviation: np.ndarray
+    shear_force_b: np.ndarray
+    shear_moment_b: np.ndarray
+    external_force_b: np.ndarray
+    external_moment_b: np.ndarray
+    arm_b: np.ndarray
+    gradient_terms: bool
+    rate_hz: float
+    trim: JSBSimTrim
+
+    def __post_init__(self):
+        n = np.shape(self.time)[0]
+        shapes = {
+            "time": (n,),
+            "position_e": (n, 3),
+            "velocity_e": (n, 3),
+            "wind_e": (n, 3),
+            "gradient_b": (n, 3, 3),
+            "airspeed": (n,),
+            "alpha": (n,),
+            "beta": (n,),
+            "dynamic_pressure": (n,),
+            "phi": (n,),
+            "theta": (n,),
+            "psi": (n,),
+            "rates_b": (n, 3),
+            "controls": (n, len(CONTROL_NAMES)),
+            "glide_path_deviation": (n,),
+            "lateral_deviation": (n,),
+            "shear_force_b": (n, 3),
+            "shear_moment_b": (n, 3),
+            "external_force_b": (n, 3),
+            "external_moment_b": (n, 3),
+            "arm_b": (n, 3),
+        }
+        for name, shape in shapes.items():
+            object.__setattr__(self, name, _read_only(getattr(self, name), shape, name))
+        object.__setattr__(self, "gradient_terms", bool(self.gradient_terms))
+        object.__setattr__(self, "rate_hz", float(self.rate_hz))
+
+    def control_fraction(self, name: str) -> np.ndarray:
+        """(n,) travel fraction of one control by name (one of CONTROL_NAMES)."""
+        if name not in CONTROL_NAMES:
+            raise StudyError(f"control must be one of {', '.join(CONTROL_NAMES)}, got {name!r}")
+        return self.controls[:, CONTROL_NAMES.index(name)]
+
+
+class JSBSimFlightError(StudyError):
+    """A JSBSim flight left what the model covers; ``run`` keeps the histories so far."""
+
+    def __init__(self, message: str, run: JSBSimRun):
+        super().__init__(message)
+        self.run = run
+
+
+_STATE = (
+    (
+        "position/from-start-neu-n-ft",
+        "position/from-start-neu-e-ft",
+        "position/h-agl-ft",
+        "attitude/phi-rad",
+        "attitude/theta-rad",
+        "attitude/psi-rad",
+        "velocities/vt-fps",
+        "aero/alpha-rad",
+        "aero/beta-rad",
+        "velocities/p-rad_sec",
+        "velocities/q-rad_sec",
+        "velocities/r-rad_sec",
+        "velocities/v-north-fps",
+        "velocities/v-east-fps",
+        "velocities/v-down-fps",
+        "aero/qbar-psf",
+    )
+    + _CONTROL_POSITIONS
+    + ("gear/wow",)
+)
+_REPORTED = (
+    "forces/fbx-external-lbs",
+    "forces/fby-external-lbs",
+    "forces/fbz-external-lbs",
+    "moments/l-external-lbsft",
+    "moments/m-external-lbsft",
+    "moments/n-external-lbsft",
+    "inertia/cg-x-in",
+    "inertia/cg-y-in",
+    "inertia/cg-z-in",
+)
+_WIND = ("atmosphere/wind-north-fps", "atmosphere/wind-east-fps", "atmosphere/wind-down-fps")
+_MAGNITUDES = tuple(f"external_reactions/{n}/magnitude" for n in REACTION_FORCES) + tuple(
+    f"external_reactions/{n}/magnitude-lbsft" for n in REACTION_MOMENTS
+)
+_COMMANDS = ("fcs/elevator-cmd-norm", "fcs/aileron-cmd-norm", "fcs/throttle-cmd-norm")
+
+
+def _nodes(fdm, names):
+    pm = fdm.get_property_manager()
+    return [pm.get_node(n) for n in names]
+
+
+def _path_geometry(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Start point (NED), unit track vector and unit right vector (horizontal)."""
+    chi = path.heading
+    along = np.array([math.cos(chi), math.sin(chi), 0.0])
+    right = np.array([-math.sin(chi), math.cos(chi), 0.0])
+    centre = np.array([path.center[0], path.center[1], 0.0])
+    start = centre + path.start * along + path.lateral_offset * right
+    start[2] = -float(path.height_at(path.start))
+    return start, along, right
+
+
+def _trim(fdm, jsbsim, path, wind_e: np.ndarray, airspeed: float, reference: str) -> JSBSimTrim:
+    """Trim JSBSim's 737 at ``airspeed`` in the uniform wind ``wind_e``.
+
+    ``reference="ground"``: on the ground-fixed glide path (the air path is the one the
+    wind turns into it); ``"air"``: on the glide path's angle and heading relative to the
+    air (the airplane then drifts with the wind). JSBSim's trim re-initialises its winds
+    to zero, so the air-relative equilibrium is trimmed in still air and the initial
+    condition is then re-set with the ground velocity ``v_air + wind`` and the trimmed
+    attitude before the wind is switched on.
+    """
+    start, along, _ = _path_geometry(path)
+    g = path.gamma
+    d_g = np.array([along[0] * math.cos(g), along[1] * math.cos(g), math.sin(g)])
+    if reference == "air":
+        v_air = airspeed * d_g
+    else:
+        dw = float(d_g @ wind_e)
+        disc = dw * dw - float(wind_e @ wind_e) + airspeed * airspeed
+        if disc <= 0.0:
+            raise StudyError(
+                f"the wind at the start, {np.round(wind_e, 2).tolist()} m/s, is too strong "
+                f"to fly the glide path at {airspeed / KT:.1f} kt"
+            )
+        v_air = (dw + math.sqrt(disc)) * d_g - wind_e
+    gamma_air = -math.asin(v_air[2] / airspeed)
+    psi_air = math.atan2(v_air[1], v_air[0])
+    fdm["ic/terrain-elevation-ft"] = 0.0
+    fdm["ic/h-agl-ft"] = -start[2] / FT
+    fdm["ic/vt-fps"] = airspeed / FT
+    fdm["ic/gamma-deg"] = math.degrees(gamma_air)
+    fdm["ic/psi-true-deg"] = math.degrees(psi_air)
+    fdm["gear/gear-cmd-norm"] = GEAR
+    fdm["fcs/flap-cmd-norm"] = FLAPS
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    try:
+        fdm["simulation/do_simple_trim"] = 1
+    except jsbsim.TrimFailureError as exc:
+        raise StudyError(
+            f"JSBSim could not trim the {AIRCRAFT} at {airspeed / KT:.1f} kt on a "
+            f"{math.degrees(gamma_air):.2f} deg air path"
+        ) from exc
+    attitude = [fdm[f"attitude/{a}-deg"] for a in ("theta", "phi", "psi")]
+    alpha = fdm["aero/alpha-rad"]
+    fdm["ic/theta-deg"], fdm["ic/phi-deg"], fdm["ic/psi-true-deg"] = attitude
+    for rate in ("p", "q", "r"):
+        fdm[f"ic/{rate}-rad_sec"] = 0.0
+    ground = (v_air + wind_e) / FT
+    fdm["ic/vn-fps"], fdm["ic/ve-fps"], fdm["ic/vd-fps"] = ground
+    # The horizontal wind goes into the initial condition (ground velocity kept), so that
+    # run_ic() starts JSBSim's multistep integrators with the air data in the wind; the
+    # IC has no vertical wind (see fly_approach).
+    horizontal = math.hypot(wind_e[0], wind_e[1])
+    if horizontal > 0.0:
+        fdm["ic/vw-mag-fps"] = horizontal / FT
+        # the direction the wind blows towards, clockwise from north (checked: JSBSim's
+        # atmosphere/total-wind-*-fps after run_ic() equal the wind)
+        fdm["ic/vw-dir-deg"] = math.degrees(math.atan2(wind_e[1], wind_e[0]))
+    fdm.run_ic()
+    return JSBSimTrim(
+        airspeed=airspeed,
+        alpha=alpha,
+        theta=math.radians(attitude[0]),
+        psi=math.radians(attitude[2]),
+        gamma_air=gamma_air,
+        throttle=fdm["fcs/throttle-pos-norm"],
+        elevator=fdm["fcs/elevator-pos-norm"],
+        aileron=fdm["fcs/aileron-cmd-norm"],
+        wind_e=wind_e,
+    )
+
+
+@functools.cache
+def default_coefficients() -> AeroCoefficients:
+    """The twin-jet's lattice coefficients at 3 deg (computed once per process): the
+    gradient loads of :func:`fly_approach` when no coefficients are given."""
+    from aero.aircraft import load_aircraft
+    from aero.solver import compute_coefficients
+
+    return compute_coefficients(load_aircraft("twin-jet"), alpha=math.radians(3.0))
+
+
+def _shear_loads(coefficients, G_b, V, alpha, beta, qbar_psf):
+    """Body-axis force [lbs] and moment [lbs ft] of the gradient terms (module Notes)."""
+    inc = coefficients.increments(G_b, V, alpha)
+    ref = coefficients.reference
+    qs = qbar_psf * ref.S / FT**2
+    lift, drag, side = qs * inc[:3]
+    ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+    force = np.array([-drag * ca * cb + lift * sa, -drag * sb + side, -drag * sa * cb - lift * ca])
+    moment = qs * inc[3:] * ref.row_lengths[3:] / FT
+    return force, moment
+
+
+class _Autopilot:
+    """State of :class:`ApproachAutopilot` during one flight."""
+
+    def __init__(self, gains: ApproachAutopilot, trim: JSBSimTrim, path, dt: float):
+        self.g, self.trim, self.path, self.dt = gains, trim, path, dt
+        self.integral = 0.0
+        self.start, self.along, self.right = _path_geometry(path)
+        self.centre = np.array([path.center[0], path.center[1], 0.0])
+
+    def deviations(self, pos, vel):
+        rel = pos - self.centre
+        s = float(rel @ self.along)
+        dh = -pos[2] - float(self.path.height_at(s))
+        dy = float(rel @ self.right) - self.path.lateral_offset
+        v_along = float(vel @ self.along)
+        dh_dot = -vel[2] + v_along * math.tan(self.path.gamma)
+        return dh, dy, dh_dot, float(vel @ self.right)
+
+    def commands(self, dh, dy, dh_dot, dy_dot, theta, phi, p, q, V):
+        g = self.g
+        if g.track_path:
+            theta_cmd = self.trim.theta - g.k_h * dh - g.k_hdot * dh_dot
+            phi_cmd = min(max(-g.k_y * dy - g.k_ydot * dy_dot, -g.max_bank), g.max_bank)
+        else:
+            theta_cmd, phi_cmd = self.trim.theta, 0.0
+        elevator = g.k_theta * (theta - theta_cmd) + g.k_q * q
+        d_v = V - self.trim.airspeed
+        self.integral = min(max(self.integral + d_v * self.dt, -50.0), 50.0)
+        throttle = self.trim.throttle - g.k_v * d_v - g.k_vi * self.integral
+        aileron = self.trim.aileron + g.k_phi * (phi_cmd - phi) - g.k_p * p
+        clip = lambda x, lo=-1.0: min(max(x, lo), 1.0)  # noqa: E731
+        return clip(elevator), clip(aileron), clip(throttle, 0.0)
+
+
+def fly_approach(
+    wind_field,
+    *,
+    path,
+    coefficients: AeroCoefficients | None = None,
+    gradient_terms: bool = True,
+    duration: float | None = None,
+    rate_hz: float = NATIVE_RATE_HZ,
+    autopilot: ApproachAutopilot | None = None,
+    trim_reference: str = "ground",
+    progress: bool = False,
+) -> JSBSimRun:
+    """Fly JSBSim's 737 down ``path`` through ``wind_field``.
+
+    Parameters
+    ----------
+    wind_field : aero.wind.WindField
+        Any field (uniform, linear, gridded, a microburst preset's ``field``).
+    path : studies.encounter.GlidePath, keyword
+        The glide path: start of its window, angle, heading, lateral offset, centre; its
+        ``ground_speed`` is used as the trimmed true airspeed (140 kt: equal in still air).
+    coefficients : AeroCoefficients or None, keyword
+        Shear coefficients of the gradient loads (None: the twin-jet's from the lattice at
+        3 deg, computed on first use). Used through ``alpha C + D``.
+    gradient_terms : bool, keyword
+        Add the gradient loads through ``<external_reactions>`` (False: the 737 with its own
+        aerodynamics in the wind only).
+    duration : float or None [s], keyword
+        Flight time (None: the path window at the trimmed ground speed).
+    rate_hz : float [Hz], keyword
+        JSBSim's integration rate (default its native 120 Hz).
+    autopilot : ApproachAutopilot or None, keyword
+        Gains (None: the defaults).
+    trim_reference : {"ground", "air"}, keyword
+        Trim on the ground-fixed glide path in the wind at its start ("ground") or on the
+        same angle and heading relative to the air ("air": the still-air trim, drifting
+        with a uniform wind).
+    progress : bool, keyword
+        Show a progress bar (tqdm).
+
+    Returns
+    -------
+    JSBSimRun
+
+    Raises
+    ------
+    aero.errors.StudyError
+        JSBSim missing (names the extra), a trim that fails, bad options.
+    JSBSimFlightError
+        The airplane reached the ground (weight on a wheel or the c.g. below it), left
+        the coefficients' alpha range (ALPHA_RANGE_DEG) with gradient terms on, or left
+        the wind field (its WindFieldError); the message names the time and position,
+        ``.run`` keeps the histories up to then.
+
+    Notes
+    -----
+    Every step: position from JSBSim's ``position/from-start-neu-*`` and ``h-agl-ft``
+    (terrain at sea level) added to the window start; wind and gradient of the field
+    there; ``atmosphere/wind-north-fps`` etc. set to the wind; ``G_b = T G_e T^T``; the
+    loads of :func:`system_file_text`'s Notes set as magnitudes of the body-axis external
+    reactions; the autopilot's commands; one ``run()``.
+    """
+    from aero.errors import WindFieldError
+    from studies.encounter import earth_to_body, rotate_gradient
+
+    jsbsim = require_jsbsim()
+    rate_hz = finite_number(rate_hz, "rate_hz", "Hz", StudyError)
+    if not 1.0 <= rate_hz <= 10000.0:
+        raise StudyError(f"rate_hz must be in [1, 10000] Hz, got {rate_hz} Hz")
+    if duration is None:
+        duration = (path.end - path.start) / path.ground_speed
+    duration = finite_number(duration, "duration", "s", StudyError)
+    if duration <= 0.0:
+        raise StudyError(f"duration must be > 0 s, got {duration} s")
+    if trim_reference not in TRIM_REFERENCES:
+        raise StudyError(
+            f"trim_reference must be one of {', '.join(TRIM_REFERENCES)}, got {trim_reference!r}"
+        )
+    gains = ApproachAutopilot() if autopilot is None else autopilot
+    if gradient_terms and coefficients is None:
+        coefficients = default_coefficients()
+    dt = 1.0 / rate_hz
+    n = int(round(duration * rate_hz)) + 1
+
+    with tempfile.TemporaryDirectory(prefix="windshear-jsbsim-") as folder:
+        write_aircraft(folder)
+        fdm = open_aircraft(folder)
+        fdm.set_dt(dt)
+        start, _, _ = _path_geometry(path)
+        wind0 = wind_field.velocity(start)
+        trim = _trim(fdm, jsbsim, path, wind0, float(path.ground_speed), trim_reference)
+        aerorp = _location(
+            ET.fromstring(aircraft_definition()).find("metrics/location[@name='AERORP']")
+        )
+        state = _nodes(fdm, _STATE)
+        reported = _nodes(fdm, _REPORTED)
+        wind_nodes = _nodes(fdm, _WIND)
+        magnitudes = _nodes(fdm, _MAGNITUDES)
+        commands = _nodes(fdm, _COMMANDS)
+        for node, value in zip(wind_nodes, wind0 / FT, strict=True):
+            node.set_double_value(float(value))
+        # two frames without integration: the air data and the accelerations of sample 0
+        # (alpha-dot) then include the vertical wind, which the IC cannot hold
+        fdm.suspend_integration()
+        fdm.run()
+        fdm.run()
+        fdm.resume_integration()
+        ap = _Autopilot(gains, trim, path, dt)
+        rec = _Recorder(n)
+        stop = None
+        from tqdm import tqdm
+
+        for k in tqdm(range(n), disable=not progress, desc="JSBSim", unit="step"):
+            x = [node.get_double_value() for node in state]
+            t = fdm.get_sim_time()
+            pos = start + np.array([x[0] * FT, x[1] * FT, 0.0])
+            pos[2] = -x[2] * FT
+            phi, theta, psi, V, alpha, beta = x[3], x[4], x[5], x[6] * FT, x[7], x[8]
+            vel = np.array(x[12:15]) * FT
+            where = _Where(t, pos)
+            if pos[2] > 0.0 or x[20] > 0.5:
+                stop = f"the airplane reached the ground {where}"
+                break
+            if gradient_terms and not (
+                ALPHA_RANGE_DEG[0] <= math.degrees(alpha) <= ALPHA_RANGE_DEG[1]
+            ):
+                stop = (
+                    f"alpha = {math.degrees(alpha):.2f} deg left the coefficients' range "
+                    f"{ALPHA_RANGE_DEG[0]:g}..{ALPHA_RANGE_DEG[1]:g} deg {where}"
+                )
+                break
+            try:
+                wind, grad = wind_field.evaluate(pos)
+            except WindFieldError as exc:
+                stop = f"{exc} ({where})"
+                break
+            for node, value in zip(wind_nodes, wind / FT, strict=True):
+                node.set_double_value(float(value))
+            G_b = rotate_gradient(grad, earth_to_body(phi, theta, psi))
+            if gradient_terms:
+                force, moment = _shear_loads(coefficients, G_b, V, alpha, beta, x[15])
+            else:
+                force, moment = np.zeros(3), np.zeros(3)
+            # a body-axis reaction of fixed direction: a signed magnitude is the component
+            for node, value in zip(magnitudes, np.concatenate((force, moment)), strict=True):
+                node.set_double_value(float(value))
+            dh, dy, dh_dot, dy_dot = ap.deviations(pos, vel)
+            cmd = ap.commands(dh, dy, dh_dot, dy_dot, theta, phi, x[9], x[10], V)
+            for node, value in zip(commands, cmd, strict=True):
+                node.set_double_value(value)
+            fdm["fcs/throttle-cmd-norm[1]"] = cmd[2]
+            fdm.run()
+            y = [node.get_double_value() for node in reported]
+            arm = np.array([-(aerorp[0] - y[6]), aerorp[1] - y[7], -(aerorp[2] - y[8])]) * INCH
+            rec.add(
+                k,
+                t=t,
+                pos=pos,
+                vel=vel,
+                wind=wind,
+                G_b=G_b,
+                air=(V, alpha, beta, x[15] * _PSF),
+                euler=(phi, theta, psi),
+                rates=x[9:12],
+                controls=x[16:20],
+                dev=(dh, dy),
+                loads=(force * LBF, moment * LBF * FT),
+                reported=(np.array(y[:3]) * LBF, np.array(y[3:6]) * LBF * FT),
+                arm=arm,
+            )
+        run = rec.result(gradient_terms=gradient_terms, rate_hz=rate_hz, trim=trim)
+    if stop is not None:
+        raise JSBSimFlightError(f"JSBSim flight stopped: {stop}", run)
+    return run
+
+
+class _Where:
+    """'at t = ..., position ...' for a stop message, formatted only when one is made."""
+
+    def __init__(self, t: float, pos: np.ndarray):
+        self.t, self.pos = t, pos
+
+    def __format__(self, spec: str) -> str:
+        return f"at t = {self.t:.2f} s, position {np.round(self.pos, 1).tolist()} m (NED)"
+
+
+class _Recorder:
+    """Preallocated time histories filled step by step."""
+
+    def __init__(self, n: int):
+        self.k = 0
+        self.a = {
+            "time": np.zeros(n),
+            "position_e": np.zeros((n, 3)),
+            "velocity_e": np.zeros((n, 3)),
+            "wind_e": np.zeros((n, 3)),
+            "gradient_b": np.zeros((n, 3, 3)),
+            "airspeed": np.zeros(n),
+            "alpha": np.zeros(n),
+            "beta": np.zeros(n),
+            "dynamic_pressure": np.zeros(n),
+            "phi": np.zeros(n),
+            "theta": np.zeros(n),
+            "psi": np.zeros(n),
+            "rates_b": np.zeros((n, 3)),
+            "controls": np.zeros((n, len(CONTROL_NAMES))),
+            "glide_path_deviation": np.zeros(n),
+            "lateral_deviation": np.zeros(n),
+            "shear_force_b": np.zeros((n, 3)),
+            "shear_moment_b": np.zeros((n, 3)),
+            "external_force_b": np.zeros((n, 3)),
+            "external_moment_b": np.zeros((n, 3)),
+            "arm_b": np.zeros((n, 3)),
+        }
+
+    def add(
+        self, k, *, t, pos, vel, wind, G_b, air, euler, rates, controls, dev, loads, reported, arm
+    ):
+        a = self.a
+        a["time"][k] = t
+        a["position_e"][k] = pos
+        a["velocity_e"][k] = vel
+        a["wind_e"][k] = wind
+        a["gradient_b"][k] = G_b
+        a["airspeed"][k], a["alpha"][k], a["beta"][k], a["dynamic_pressure"][k] = air
+        a["phi"][k], a["theta"][k], a["psi"][k] = euler
+        a["rates_b"][k] = rates
+        a["controls"][k] = controls
+        a["glide_path_deviation"][k], a["lateral_deviation"][k] = dev
+        a["shear_force_b"][k], a["shear_moment_b"][k] = loads
+        a["external_force_b"][k], a["external_moment_b"][k] = reported
+        a["arm_b"][k] = arm
+        self.k = k + 1
+
+    def result(self, **extra) -> JSBSimRun:
+        return JSBSimRun(**{name: v[: self.k] for name, v in self.a.items()}, **extra)
