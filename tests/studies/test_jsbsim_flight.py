@@ -1,4 +1,4 @@
-"""JSBSim's 737 flown through the project's wind fields (studies/jsbsim.py).
+"""JSBSim's 737 flown through the project's wind fields (studies/jsbsim/).
 
 Checked against physics that holds whatever the airplane: a uniform horizontal wind
 only carries the airplane along (Galilean invariance; the atmosphere is horizontally
