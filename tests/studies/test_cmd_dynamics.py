@@ -77,6 +77,7 @@ def test_sweep_terms_aero_and_full_differ_by_the_inertial_terms(capsys, terms):
 
 def test_modemap_reports_the_four_fig10_cases(capsys):
     d = _json(capsys, ["modemap", "--n", "31", "--json"])
+    assert d["closure"] == "2d"  # the report's Fig. 10 closure is the default
     cases = d["fig10_cases"]
     assert set(cases) == {
         "aperiodic, stable",

@@ -92,11 +92,12 @@ def test_modemap_json_and_figures(tmp_path, capsys):
     from lateral.shear import twin_jet_lifting_line
     from lateral.sweep import direction_tensor, shear_state_matrices
 
-    argv = ["modemap", "--n", "21", "--json", "--out", str(tmp_path)] + LL
+    argv = ["modemap", "--n", "21", "--closure", "none", "--json", "--out", str(tmp_path)] + LL
     out = _json(capsys, argv)
     structure = np.array(out["structure"])
     assert structure.shape == (21, 21)
-    # the documented defaults: W_Z (x) by W_X (y), -0.3 to 0.3 1/s, no closure
+    # the documented defaults: W_Z (x) by W_X (y), -0.3 to 0.3 1/s; the closure is set to
+    # none here (the default, 2d, is checked in test_cmd_dynamics.py)
     assert (out["x_name"], out["y_name"], out["closure"]) == ("W_Z", "W_X", "none")
     axis = np.linspace(-0.3, 0.3, 21)
     # JSON floats carry 15 significant digits: linspace's last-bit noise (0.21000000000000002)
@@ -250,10 +251,10 @@ def test_sweep_out_problem_is_found_before_any_computation(capsys, tmp_path, mon
     # user's sweep.json was replaced.
     import studies.cli.lateral as cli_lateral
 
-    def no_model():
+    def no_model(*args):
         raise AssertionError("the model was built before --out was checked")
 
-    monkeypatch.setattr(cli_lateral, "default_model", no_model)
+    monkeypatch.setattr(cli_lateral, "_airplane", no_model)
     if kind == "file":
         target = tmp_path / "afile.txt"
         target.write_text("x")
