@@ -35,6 +35,46 @@ def _linearisation_check(plane) -> float:
     return worst
 
 
+def _ordinary_spiral(plane) -> Comparison:
+    """dW/dZ alone (no closure): C_l_psi = 0, so the slow roots stay the uncoupled spiral
+    and heading; C_l_phi moves the spiral root. Where is it divergent?"""
+    from lateral.sweep import sweep_gradient
+
+    values = np.linspace(-0.3, 0.3, 121)
+    rows = []
+    for t in ("paper", "aero", "full"):
+        sw = sweep_gradient(
+            plane.model,
+            plane.coefficients,
+            gradient="W_Z",
+            values=values,
+            closure="none",
+            terms=t,
+            reference_attitude=plane.reference_attitude,
+        )
+        coupled = bool(np.any(sw.names == "spiral_yaw"))
+        spiral = np.where(sw.names == "spiral", sw.eigenvalues.real, np.nan)
+        unstable = np.nanmax(spiral, axis=1) > 1e-9
+        span = (
+            f"{values[unstable].min():+.3f} to {values[unstable].max():+.3f} 1/s"
+            if unstable.any()
+            else "nowhere"
+        )
+        rows.append(
+            f"{t}: {'coupled' if coupled else 'uncoupled'}, spiral divergent for dW/dZ {span}"
+        )
+    return Comparison(
+        "Ordinary spiral divergence with dW/dZ alone (apart from the spiral-yaw mode)",
+        "(the paper's Fig. 10 does not separate them)",
+        "; ".join(rows),
+        float(len(values)),
+        "",
+        "qualitative",
+        "consistent model, -0.3..0.3 1/s, no closure: with dW/dZ alone C_l_psi = 0 and no "
+        "spiral-yaw pair forms (the baseline spiral is itself unstable, +0.00168 1/s)",
+    )
+
+
 def _band_verdict(dr, roll) -> str:
     peak_dr = max(abs(dr[0]), abs(dr[1]))
     peak_roll = max(abs(roll[0]), abs(roll[1]))
@@ -148,6 +188,7 @@ def study_dynamics(options, shared: dict) -> StudyOutput:
                 + ", ".join(f"{t} {c.spiral_divergence}" for t, c in claims.items()),
             )
         )
+    comps.append(_ordinary_spiral(consistent))
     paths = {}
     for plane in (paper, consistent):
         for t in ("paper", "aero", "full"):
