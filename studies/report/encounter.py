@@ -108,99 +108,104 @@ def _preset_notes(preset) -> tuple[str, ...]:
     return (f"preset {preset.name!r}: {params}; crossing height {preset.crossing_height:g} m",)
 
 
-def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> StudyOutput:
-    from studies.encounter import PAPER_PEAK_ELEVATOR_PCT, PAPER_PEAK_ROLL_PCT, PAPER_RANGES
-    from studies.report.figures.encounter import (
-        figure_air_data,
-        figure_allocation,
-        figure_authority,
-        figure_increments,
-        figure_path,
-    )
+def _range_comparisons(rng, preset) -> list[Comparison]:
+    """The encounter's ranges (airspeed, shears, alpha change) against the paper's."""
+    from studies.encounter import PAPER_RANGES
 
-    preset, on_axis, offset, peaks, worst = _encounter_paths(options, shared, aircraft)
-    shared[("encounter", aircraft)] = (on_axis, offset)
-    r0, r1 = on_axis.result, offset.result
-    rng = r0.ranges()
     comps = []
-    if not stem:  # the ranges depend on the field and path only: report them once
-        verdict, diff = _range_verdict(rng.tas_kt, PAPER_RANGES.tas_kt, 5.0)
-        comps.append(
-            Comparison(
-                "Encounter: true airspeed range [kt]",
-                f"{PAPER_RANGES.tas_kt[0]:g} to {PAPER_RANGES.tas_kt[1]:g}",
-                f"{rng.tas_kt[0]:.1f} to {rng.tas_kt[1]:.1f}",
-                rng.tas_kt[1],
-                diff,
-                verdict,
-                f"criterion: each end within 5 kt; preset {preset.name!r} is a surrogate "
-                "field fitted to the paper's ranges, not the paper's cloud-model field",
-            )
+    verdict, diff = _range_verdict(rng.tas_kt, PAPER_RANGES.tas_kt, 5.0)
+    comps.append(
+        Comparison(
+            "Encounter: true airspeed range [kt]",
+            f"{PAPER_RANGES.tas_kt[0]:g} to {PAPER_RANGES.tas_kt[1]:g}",
+            f"{rng.tas_kt[0]:.1f} to {rng.tas_kt[1]:.1f}",
+            rng.tas_kt[1],
+            diff,
+            verdict,
+            f"criterion: each end within 5 kt; preset {preset.name!r} is a surrogate "
+            "field fitted to the paper's ranges, not the paper's cloud-model field",
         )
-        verdict, diff = _range_verdict(rng.shear_per_s, PAPER_RANGES.shear_per_s, 0.03)
-        comps.append(
-            Comparison(
-                "Encounter: body-axis shears [1/s]",
-                f"{PAPER_RANGES.shear_per_s[0]:g} to {PAPER_RANGES.shear_per_s[1]:g}",
-                f"{rng.shear_per_s[0]:.3f} to {rng.shear_per_s[1]:.3f}",
-                rng.shear_per_s[1],
-                diff,
-                verdict,
-                "criterion: each end within 0.03 1/s; surrogate field",
-            )
+    )
+    verdict, diff = _range_verdict(rng.shear_per_s, PAPER_RANGES.shear_per_s, 0.03)
+    comps.append(
+        Comparison(
+            "Encounter: body-axis shears [1/s]",
+            f"{PAPER_RANGES.shear_per_s[0]:g} to {PAPER_RANGES.shear_per_s[1]:g}",
+            f"{rng.shear_per_s[0]:.3f} to {rng.shear_per_s[1]:.3f}",
+            rng.shear_per_s[1],
+            diff,
+            verdict,
+            "criterion: each end within 0.03 1/s; surrogate field",
         )
-        flipped = (-rng.alpha_change_deg[1], -rng.alpha_change_deg[0])
-        verdict, diff = _range_verdict(flipped, PAPER_RANGES.alpha_change_deg, 2.0)
-        comps.append(
-            Comparison(
-                "Encounter: change in angle of attack [deg]",
-                f"{PAPER_RANGES.alpha_change_deg[0]:g} to {PAPER_RANGES.alpha_change_deg[1]:g}"
-                " (sign unstated)",
-                f"{rng.alpha_change_deg[0]:.1f} to {rng.alpha_change_deg[1]:.1f} "
-                "(aerodynamic sign: a downdraft lowers alpha)",
-                rng.alpha_change_deg[0],
-                diff + " (ours with the sign flipped)",
-                verdict,
-                "criterion: each end within 2 deg after flipping our sign, which the paper "
-                "most likely used; surrogate field",
-            )
+    )
+    flipped = (-rng.alpha_change_deg[1], -rng.alpha_change_deg[0])
+    verdict, diff = _range_verdict(flipped, PAPER_RANGES.alpha_change_deg, 2.0)
+    comps.append(
+        Comparison(
+            "Encounter: change in angle of attack [deg]",
+            f"{PAPER_RANGES.alpha_change_deg[0]:g} to {PAPER_RANGES.alpha_change_deg[1]:g}"
+            " (sign unstated)",
+            f"{rng.alpha_change_deg[0]:.1f} to {rng.alpha_change_deg[1]:.1f} "
+            "(aerodynamic sign: a downdraft lowers alpha)",
+            rng.alpha_change_deg[0],
+            diff + " (ours with the sign flipped)",
+            verdict,
+            "criterion: each end within 2 deg after flipping our sign, which the paper "
+            "most likely used; surrogate field",
         )
-    preset_rows = []
-    if not stem:
-        from aero.wind import PRESETS, get_preset
-        from studies.encounter import GlidePath, compute_encounter
+    )
+    return comps
 
-        for number, name in enumerate(PRESETS):
-            other = get_preset(name)
-            path = GlidePath(crossing_height=other.crossing_height, spacing=r0.path.spacing)
-            rr = compute_encounter(other.field, on_axis.coefficients, path=path).ranges()
-            preset_rows.append([number, *rr.tas_kt, *rr.shear_per_s, *rr.alpha_change_deg])
-            if name == "paper-ranges" and name != preset.name:
-                verdicts = [
-                    _range_verdict(rr.tas_kt, PAPER_RANGES.tas_kt, 5.0),
-                    _range_verdict(rr.shear_per_s, PAPER_RANGES.shear_per_s, 0.03),
-                    _range_verdict(
-                        (-rr.alpha_change_deg[1], -rr.alpha_change_deg[0]),
-                        PAPER_RANGES.alpha_change_deg,
-                        2.0,
-                    ),
-                ]
-                ok = all(v == "by construction" for v, _ in verdicts)
-                comps.append(
-                    Comparison(
-                        "Encounter ranges with the 'paper-ranges' preset (TAS kt; shears "
-                        "1/s; alpha change deg)",
-                        "130 to 148; -0.12 to 0.15; -3 to 13",
-                        f"{rr.tas_kt[0]:.1f} to {rr.tas_kt[1]:.1f}; {rr.shear_per_s[0]:.3f} "
-                        f"to {rr.shear_per_s[1]:.3f}; {rr.alpha_change_deg[0]:.1f} to "
-                        f"{rr.alpha_change_deg[1]:.1f}",
-                        rr.shear_per_s[1],
-                        "; ".join(d for _, d in verdicts),
-                        "by construction" if ok else "differs",
-                        "the ring preset was fitted to these ranges (same criteria as above: "
-                        "5 kt, 0.03 1/s, 2 deg after flipping our alpha sign)",
-                    )
+
+def _preset_ranges(on_axis, preset, spacing: float) -> tuple[list, list[Comparison]]:
+    """Every preset's ranges on the paper's path (rows of a table), and the row comparing
+    the 'paper-ranges' preset with the paper when it is not the report's preset."""
+    from aero.wind import PRESETS, get_preset
+    from studies.encounter import PAPER_RANGES, GlidePath, compute_encounter
+
+    preset_rows = []
+    comps = []
+
+    for number, name in enumerate(PRESETS):
+        other = get_preset(name)
+        path = GlidePath(crossing_height=other.crossing_height, spacing=spacing)
+        rr = compute_encounter(other.field, on_axis.coefficients, path=path).ranges()
+        preset_rows.append([number, *rr.tas_kt, *rr.shear_per_s, *rr.alpha_change_deg])
+        if name == "paper-ranges" and name != preset.name:
+            verdicts = [
+                _range_verdict(rr.tas_kt, PAPER_RANGES.tas_kt, 5.0),
+                _range_verdict(rr.shear_per_s, PAPER_RANGES.shear_per_s, 0.03),
+                _range_verdict(
+                    (-rr.alpha_change_deg[1], -rr.alpha_change_deg[0]),
+                    PAPER_RANGES.alpha_change_deg,
+                    2.0,
+                ),
+            ]
+            ok = all(v == "by construction" for v, _ in verdicts)
+            comps.append(
+                Comparison(
+                    "Encounter ranges with the 'paper-ranges' preset (TAS kt; shears "
+                    "1/s; alpha change deg)",
+                    "130 to 148; -0.12 to 0.15; -3 to 13",
+                    f"{rr.tas_kt[0]:.1f} to {rr.tas_kt[1]:.1f}; {rr.shear_per_s[0]:.3f} "
+                    f"to {rr.shear_per_s[1]:.3f}; {rr.alpha_change_deg[0]:.1f} to "
+                    f"{rr.alpha_change_deg[1]:.1f}",
+                    rr.shear_per_s[1],
+                    "; ".join(d for _, d in verdicts),
+                    "by construction" if ok else "differs",
+                    "the ring preset was fitted to these ranges (same criteria as above: "
+                    "5 kt, 0.03 1/s, 2 deg after flipping our alpha sign)",
                 )
+            )
+    return preset_rows, comps
+
+
+def _authority_comparisons(label, on_axis, offset, peaks, worst) -> list[Comparison]:
+    """Peak roll and elevator authority, the Fig. 5 ordering and the allocation rows."""
+    from studies.encounter import PAPER_PEAK_ELEVATOR_PCT, PAPER_PEAK_ROLL_PCT
+
+    r0, r1 = on_axis.result, offset.result
+    comps = []
     roll0 = on_axis.authority.peak_roll_pct
     roll1 = offset.authority.peak_roll_pct
     elev0 = on_axis.authority.peak_elevator_pct
@@ -265,6 +270,20 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
             "(CasADi LP); t > 1 would mean no deflection within full travel suffices",
         )
     )
+    return comps
+
+
+def _encounter_figures(stem, preset, on_axis, offset, peaks, worst) -> list[ReportFigure]:
+    """Figs. 4-7, the air data, the allocation and the offset scan."""
+    from studies.report.figures.encounter import (
+        figure_air_data,
+        figure_allocation,
+        figure_authority,
+        figure_increments,
+        figure_path,
+    )
+
+    r0, r1 = on_axis.result, offset.result
     figs = [
         ReportFigure(
             f"{stem}fig4_path",
@@ -309,6 +328,11 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
             "path is at 0); the grey line marks the offset used for Figs. 5-7.",
         ),
     ]
+    return figs
+
+
+def _encounter_series(stem, on_axis, offset, peaks, preset_rows) -> tuple[Series, ...]:
+    """The CSV tables: both tracks along the path, the offset scan, the preset ranges."""
     cols, rows = offset.table()
     cols0, rows0 = on_axis.table()
     series = (
@@ -334,6 +358,27 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
                 np.array(preset_rows),
             ),
         )
+    return series
+
+
+def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> StudyOutput:
+    """The encounter study of ``aircraft``: paths, comparisons, figures, tables.
+
+    ``stem`` prefixes the file names (``""`` for the main section, which alone reports the
+    ranges and presets: they depend on the field and path only).
+    """
+    preset, on_axis, offset, peaks, worst = _encounter_paths(options, shared, aircraft)
+    shared[("encounter", aircraft)] = (on_axis, offset)
+    r0 = on_axis.result
+    comps = []
+    preset_rows = []
+    if not stem:
+        comps += _range_comparisons(r0.ranges(), preset)
+        preset_rows, preset_comps = _preset_ranges(on_axis, preset, r0.path.spacing)
+        comps += preset_comps
+    comps += _authority_comparisons(label, on_axis, offset, peaks, worst)
+    figs = _encounter_figures(stem, preset, on_axis, offset, peaks, worst)
+    series = _encounter_series(stem, on_axis, offset, peaks, preset_rows)
     return StudyOutput(
         title=f"{label} (Figs. 4-7)",
         text=(

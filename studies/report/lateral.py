@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from aero.coefficients import ROWS
-from studies.report.common import (
-    coefficients_for,
-)
+from studies.report.common import coefficients_for
 from studies.report.content import Comparison, ReportFigure, ReportOptions, Series, StudyOutput
+
+if TYPE_CHECKING:
+    from lateral.sweep import EigenSweep
 
 # --------------------------------------------------------------------------- Figs. 9-10
 
@@ -42,26 +45,34 @@ def _lateral_model(options, shared):
     return cal, model, coeffs
 
 
-def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
-    """Baseline, sweeps over dW/dZ (Figs. 9-10), root locus, mode map and levels."""
-    from lateral.modemap import mode_map
-    from lateral.modes import HQ_CRITERIA
-    from lateral.sweep import (
-        locus_points,
-        mode_changes,
-        rank_one_loop,
-        root_locus,
-        sweep_gradient,
-        sweep_values,
-    )
-    from studies.report.figures.lateral import (
-        plot_eigenvalue_distribution,
-        plot_mode_map,
-        plot_root_locus,
-        plot_spiral_yaw_responses,
-    )
+@dataclass(frozen=True)
+class LateralSweeps:
+    """The study's dW/dZ sweeps and the root locus of the rank-one shear loop.
 
-    cal, model, coeffs = _lateral_model(options, shared)
+    ``paper`` in the paper's 0.05 1/s steps; ``fine`` in the study's fine step; ``level``
+    with the paper's theta = 0 attitude; ``lifted`` with the alpha-slopes scaled to the trim
+    lift (``lift_ratio`` = ``C_L_trim`` / ``C_L_lattice``); ``only_wz`` without closure;
+    ``full`` with the C_n and C_Y terms too; ``loop``, ``points``, ``loci`` over ``gains``.
+    """
+
+    step_fine: float
+    paper: EigenSweep
+    fine: EigenSweep
+    level: EigenSweep
+    lifted: EigenSweep
+    only_wz: EigenSweep
+    full: EigenSweep
+    lift_ratio: float
+    C_L_trim: float
+    C_L_lattice: float
+    loop: object
+    points: object
+    gains: np.ndarray
+    loci: object
+
+
+def _baseline_comparisons(cal) -> list[Comparison]:
+    """The calibrated baseline eigenvalues against the paper's (by construction)."""
     comps = []
     ours = {
         "Dutch roll, real": float(cal.achieved[0]),
@@ -69,7 +80,6 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
         "roll": float(cal.achieved[2]),
         "spiral": float(cal.achieved[3]),
     }
-    base = np.sort_complex(cal.base_eigenvalues)
     for key, paper in PAPER_BASELINE.items():
         rel = abs(ours[key] - paper) / abs(paper)
         comps.append(
@@ -86,6 +96,13 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
             )
         )
 
+    return comps
+
+
+def _run_sweeps(options, model, coeffs) -> LateralSweeps:
+    """Every sweep of the study, its sensitivity variants and the root locus."""
+    from lateral.sweep import locus_points, rank_one_loop, root_locus, sweep_gradient, sweep_values
+
     step_fine = SWEEP_STEPS[2] if options.fast else SWEEP_STEPS[1]
 
     def sweep(step, *, source=coeffs, closure=CLOSURE, **kw):
@@ -100,19 +117,35 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
     # Lift-matched sensitivity: the flat-plate lattice at the trim alpha carries a third of
     # the trim lift (flaps are not modelled); the alpha-proportional parts C of the shear
     # coefficients scale with the lift, so scale them to the trim C_L.
-    from dataclasses import replace
-
     C_L_trim = model.mass.mass * model.condition.g / (model.condition.q * model.geometry.S)
     C_L_lattice = float(coeffs.totals[ROWS.index("C_L")])
     lift_ratio = C_L_trim / C_L_lattice
     lifted = sweep(step_fine, source=replace(coeffs, C=coeffs.C * lift_ratio))
     only_wz = sweep(SWEEP_STEPS[0], closure="none")
     loop = rank_one_loop(model, coeffs, gradient="W_Z", closure=CLOSURE)
-    points = locus_points(loop)
     gains = fine.values
-    loci = root_locus(loop, gains)
+    return LateralSweeps(
+        step_fine=step_fine,
+        paper=paper_sweep,
+        fine=fine,
+        level=level,
+        lifted=lifted,
+        only_wz=only_wz,
+        full=sweep(SWEEP_STEPS[0], terms="full"),
+        lift_ratio=lift_ratio,
+        C_L_trim=C_L_trim,
+        C_L_lattice=C_L_lattice,
+        loop=loop,
+        points=locus_points(loop),
+        gains=gains,
+        loci=root_locus(loop, gains),
+    )
 
-    # Fig. 10 statement: aperiodic and oscillatory spiral-yaw roots, stable and unstable.
+
+def _fig10_comparison(sweeps: LateralSweeps) -> Comparison:
+    """Fig. 10's statement: aperiodic and oscillatory spiral-yaw roots, stable and unstable."""
+    fine, points = sweeps.fine, sweeps.points
+    comps = []
     slow_names = fine.names == "spiral_yaw"
     slow = np.where(slow_names, fine.eigenvalues, np.nan)
     has_osc = bool(np.any(np.abs(np.nan_to_num(slow.imag)) > 1e-7))
@@ -140,6 +173,14 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
             "dW/dZ alone C_l_psi = 0 and no spiral-yaw pair forms (shown in the sweep data)",
         )
     )
+    return comps[0]
+
+
+def _damping_comparisons(fine, model) -> list[Comparison]:
+    """Dutch-roll damping and roll-root changes against the paper's 15-25 %."""
+    from lateral.sweep import mode_changes
+
+    comps = []
     # Dutch-roll damping and roll-root changes: over the paper's body-shear range and over
     # the Fig. 10 sweep range ("representative ranges" is all the paper says).
     changes = mode_changes(fine, model)
@@ -167,19 +208,31 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
                 )
             )
 
-    def _slow_summary(sw):
-        osc = sw.names == "spiral_yaw"
-        pair = np.abs(np.where(osc, sw.eigenvalues.imag, 0.0)).max(axis=1) > 1e-7
-        span = sw.values[pair]
-        dz = 100 * np.nanmax(np.abs(mode_changes(sw, model).dutch_roll_damping))
-        band = f"{span.min():+.3f} to {span.max():+.3f} 1/s" if span.size else "nowhere"
-        return (
-            f"oscillatory spiral-yaw pair for dW/dZ {band}; largest Dutch-roll damping "
-            f"change {dz:.1f} %",
-            float(dz),
-        )
+    return comps
 
-    text_default, _ = _slow_summary(fine)
+
+def _slow_summary(sw, model) -> tuple[str, float]:
+    """Where the spiral-yaw pair is oscillatory, and the largest Dutch-roll damping change."""
+    from lateral.sweep import mode_changes
+
+    osc = sw.names == "spiral_yaw"
+    pair = np.abs(np.where(osc, sw.eigenvalues.imag, 0.0)).max(axis=1) > 1e-7
+    span = sw.values[pair]
+    dz = 100 * np.nanmax(np.abs(mode_changes(sw, model).dutch_roll_damping))
+    band = f"{span.min():+.3f} to {span.max():+.3f} 1/s" if span.size else "nowhere"
+    return (
+        f"oscillatory spiral-yaw pair for dW/dZ {band}; largest Dutch-roll damping "
+        f"change {dz:.1f} %",
+        float(dz),
+    )
+
+
+def _sensitivity_comparisons(sweeps: LateralSweeps, model) -> list[Comparison]:
+    """Figs. 9-10 under the paper's theta = 0 attitude and with lift-matched slopes."""
+    level, lifted, lift_ratio = sweeps.level, sweeps.lifted, sweeps.lift_ratio
+    C_L_lattice, C_L_trim = sweeps.C_L_lattice, sweeps.C_L_trim
+    comps = []
+    text_default, _ = _slow_summary(sweeps.fine, model)
     for label, sw, why in (
         (
             "the paper's theta = 0 attitude ('level')",
@@ -195,7 +248,7 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
             "shear coefficients scaled to the trim lift",
         ),
     ):
-        text, value = _slow_summary(sw)
+        text, value = _slow_summary(sw, model)
         comps.append(
             Comparison(
                 f"Sensitivity of Figs. 9-10: {label}",
@@ -207,7 +260,16 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
                 why,
             )
         )
-    full = sweep(SWEEP_STEPS[0], terms="full")
+    return comps
+
+
+def _beyond_paper_comparisons(sweeps: LateralSweeps, model) -> list[Comparison]:
+    """The 'full' shear-term set and the MIL-F-8785C levels (not in the paper)."""
+    from lateral.modes import HQ_CRITERIA
+    from lateral.sweep import mode_changes
+
+    full, paper_sweep, fine = sweeps.full, sweeps.paper, sweeps.fine
+    comps = []
     full_changes = mode_changes(full, model)
     paper_changes = mode_changes(paper_sweep, model)
     k_end = int(np.argmax(np.abs(paper_sweep.values)))
@@ -242,22 +304,60 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
             "every point is in the sweep CSV",
         )
     )
+    return comps
+
+
+def _mode_map(options, model, coeffs):
+    from lateral.modemap import mode_map
+
     nx = MAP_POINTS[1] if options.fast else MAP_POINTS[0]
     grid = np.linspace(-0.3, 0.3, nx)
-    mm = mode_map(model, coeffs, x_name="W_Z", y_name="W_X", x=grid, y=grid, closure=CLOSURE)
+    return mode_map(model, coeffs, x_name="W_Z", y_name="W_X", x=grid, y=grid, closure=CLOSURE)
 
-    def sweep_series(stem, sw):
-        cols = ["value_per_s"]
-        data = [sw.values]
-        for j in range(5):
-            cols += [f"root{j + 1}_re", f"root{j + 1}_im"]
-            data += [sw.eigenvalues[:, j].real, sw.eigenvalues[:, j].imag]
-        cols += ["oscillatory_pairs", "aperiodic", "unstable"]
-        data += [sw.oscillatory_pairs, sw.aperiodic, sw.unstable]
-        cols += [f"level_{c}" for c in HQ_CRITERIA]
-        data += list(sw.levels.T)
-        return Series(stem, tuple(cols), np.column_stack(data))
 
+def _sweep_series(stem: str, sw) -> Series:
+    """One sweep as a CSV table: value, five roots, counts, levels."""
+    from lateral.modes import HQ_CRITERIA
+
+    cols = ["value_per_s"]
+    data = [sw.values]
+    for j in range(5):
+        cols += [f"root{j + 1}_re", f"root{j + 1}_im"]
+        data += [sw.eigenvalues[:, j].real, sw.eigenvalues[:, j].imag]
+    cols += ["oscillatory_pairs", "aperiodic", "unstable"]
+    data += [sw.oscillatory_pairs, sw.aperiodic, sw.unstable]
+    cols += [f"level_{c}" for c in HQ_CRITERIA]
+    data += list(sw.levels.T)
+    return Series(stem, tuple(cols), np.column_stack(data))
+
+
+def _mode_map_series(mm) -> Series:
+    return Series(
+        "mode_map",
+        ("W_Z_per_s", "W_X_per_s", "structure", "unstable", "oscillatory_pairs"),
+        np.column_stack(
+            [
+                np.tile(mm.x, len(mm.y)),
+                np.repeat(mm.y, len(mm.x)),
+                mm.structure.ravel(),
+                mm.unstable.ravel(),
+                mm.oscillatory_pairs.ravel(),
+            ]
+        ),
+    )
+
+
+def _lateral_figures(sweeps: LateralSweeps, mm) -> tuple[ReportFigure, ...]:
+    """Figs. 9 and 10, Fig. 10 at the paper's attitude, the root locus and the mode map."""
+    from studies.report.figures.lateral import (
+        plot_eigenvalue_distribution,
+        plot_mode_map,
+        plot_root_locus,
+        plot_spiral_yaw_responses,
+    )
+
+    fine, paper_sweep, full, level = sweeps.fine, sweeps.paper, sweeps.full, sweeps.level
+    loci, gains, points, step_fine = sweeps.loci, sweeps.gains, sweeps.points, sweeps.step_fine
     figures = (
         ReportFigure(
             "fig9_responses",
@@ -292,6 +392,22 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
             "coloured by mode structure, with the exact boundaries drawn as curves.",
         ),
     )
+    return figures
+
+
+def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
+    """Baseline, sweeps over dW/dZ (Figs. 9-10), root locus, mode map and levels."""
+    cal, model, coeffs = _lateral_model(options, shared)
+    base = np.sort_complex(cal.base_eigenvalues)
+    sweeps = _run_sweeps(options, model, coeffs)
+    comps = _baseline_comparisons(cal)
+    comps.append(_fig10_comparison(sweeps))
+    comps += _damping_comparisons(sweeps.fine, model)
+    comps += _sensitivity_comparisons(sweeps, model)
+    comps += _beyond_paper_comparisons(sweeps, model)
+    mm = _mode_map(options, model, coeffs)
+    figures = _lateral_figures(sweeps, mm)
+    step_fine, nx = sweeps.step_fine, len(mm.x)
     return StudyOutput(
         title="Lateral dynamics in wind shear (Figs. 9-10)",
         text=(
@@ -309,25 +425,13 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
         ),
         figures=figures,
         series=(
-            sweep_series("sweep_paper_step", paper_sweep),
-            sweep_series("sweep_fine", fine),
-            sweep_series("sweep_wz_only", only_wz),
-            sweep_series("sweep_full_terms", full),
-            sweep_series("sweep_level_attitude", level),
-            sweep_series("sweep_lift_matched", lifted),
-            Series(
-                "mode_map",
-                ("W_Z_per_s", "W_X_per_s", "structure", "unstable", "oscillatory_pairs"),
-                np.column_stack(
-                    [
-                        np.tile(mm.x, len(mm.y)),
-                        np.repeat(mm.y, len(mm.x)),
-                        mm.structure.ravel(),
-                        mm.unstable.ravel(),
-                        mm.oscillatory_pairs.ravel(),
-                    ]
-                ),
-            ),
+            _sweep_series("sweep_paper_step", sweeps.paper),
+            _sweep_series("sweep_fine", sweeps.fine),
+            _sweep_series("sweep_wz_only", sweeps.only_wz),
+            _sweep_series("sweep_full_terms", sweeps.full),
+            _sweep_series("sweep_level_attitude", sweeps.level),
+            _sweep_series("sweep_lift_matched", sweeps.lifted),
+            _mode_map_series(mm),
         ),
         comparisons=tuple(comps),
         inputs={"closure": CLOSURE, "fine_step_per_s": step_fine, "map_points": nx},
