@@ -33,6 +33,7 @@ from aero.coefficients import COLUMNS, RATES, ROWS, AeroCoefficients
 from aero.errors import FlowConditionError, StudyError
 from aero.geometry import Aircraft
 from aero.units import FT, INCH
+from studies.report.common import counted
 
 #: Default angle of attack [deg]: the paper's encounter starts at 3 deg.
 DEFAULT_ALPHA_DEG = 3.0
@@ -121,7 +122,8 @@ def format_coefficients(aircraft: Aircraft, coeffs: AeroCoefficients) -> str:
     ref = coeffs.reference
     out = [
         f"aircraft {aircraft.name}: alpha {math.degrees(coeffs.alpha):g} deg, beta "
-        f"{math.degrees(coeffs.beta):g} deg, Mach {coeffs.mach:g}, {coeffs.n_panels} panels",
+        f"{math.degrees(coeffs.beta):g} deg, Mach {coeffs.mach:g}, "
+        f"{counted(coeffs.n_panels, 'panel')}",
         f"reference: S {ref.S:.4f} m^2, b {ref.b:.4f} m, cbar {ref.c:.4f} m, r_ref "
         f"{np.array2string(ref.r_ref, precision=4)} m (geometry axes: x aft, y right, z up)",
         f"axes: {AXES} (C_L, C_D normal to / along the free stream); shear coefficients "
@@ -259,14 +261,21 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "coefficients",
         help="wind-shear and conventional aerodynamic coefficients of one aircraft",
-        description=__doc__.split("\n\n")[1],
+        # The module docstring's paragraph, without its reST markup.
+        description=__doc__.split("\n\n")[1].replace("``", ""),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    from aero.aircraft import AIRCRAFT_NAMES
+
     src = p.add_mutually_exclusive_group()
     src.add_argument(
-        "--aircraft", metavar="NAME", help="shipped aircraft (default twin-jet; see --help)"
+        "--aircraft",
+        metavar="NAME",
+        help=f"shipped aircraft, one of {', '.join(AIRCRAFT_NAMES)} (default twin-jet)",
     )
-    src.add_argument("--geometry", metavar="FILE.avl", help="an AVL geometry file instead")
+    src.add_argument(
+        "--geometry", metavar="FILE.avl", help="an AVL geometry file instead (UTF-8 text)"
+    )
     p.add_argument(
         "--length-unit",
         choices=tuple(UNIT_CHOICES),
@@ -279,13 +288,39 @@ def register(subparsers) -> None:
         metavar="DEG",
         help=f"angle of attack [deg] (default {DEFAULT_ALPHA_DEG:g}: the paper's encounter)",
     )
-    p.add_argument("--beta", type=float, default=0.0, metavar="DEG", help="sideslip [deg]")
-    p.add_argument("--mach", type=float, metavar="M", help="Mach (default: the file's)")
-    p.add_argument("--n-chord", type=int, metavar="N", help="chordwise panels, every surface")
-    p.add_argument("--n-span", type=int, metavar="N", help="spanwise panels per half-surface")
-    p.add_argument("--spacing", choices=("equal", "cosine", "sine"), help="spanwise spacing")
+    p.add_argument(
+        "--beta", type=float, default=0.0, metavar="DEG", help="sideslip [deg] (default 0)"
+    )
+    p.add_argument(
+        "--mach",
+        type=float,
+        metavar="M",
+        help="Mach number for the Prandtl-Glauert correction, 0 <= M < 1 (default: the file's)",
+    )
+    p.add_argument(
+        "--n-chord",
+        type=int,
+        metavar="N",
+        help="chordwise panels of every surface (default: each file's own)",
+    )
+    p.add_argument(
+        "--n-span",
+        type=int,
+        metavar="N",
+        help="spanwise panels per half-surface (default: each file's own)",
+    )
+    p.add_argument(
+        "--spacing",
+        choices=("equal", "cosine", "sine"),
+        help="spanwise panel spacing (default: each file's own)",
+    )
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
-    p.add_argument("--out", metavar="DIR", help="write Fig. 3 (PNG) and CSV tables into DIR")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="also write Fig. 3 (PNG) and the CSV tables into DIR (new, empty or an earlier "
+        "--out of this command; nothing of yours is replaced)",
+    )
     p.set_defaults(func=run)
 
 

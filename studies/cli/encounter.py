@@ -13,10 +13,14 @@ import math
 from pathlib import Path
 
 from aero.errors import StudyError
+from studies.report.common import counted
 
 
 def register(subparsers) -> None:
     """Add the ``encounter`` sub-command to the `windshear` parser."""
+    from aero.aircraft import AIRCRAFT_NAMES
+    from aero.wind import PRESETS
+
     p = subparsers.add_parser(
         "encounter",
         help="fixed glide path through a microburst: shear moments and control authority",
@@ -27,8 +31,18 @@ def register(subparsers) -> None:
             "allocation)."
         ),
     )
-    p.add_argument("--preset", default="vicroy", help="wind preset (default: vicroy)")
-    p.add_argument("--aircraft", default="twin-jet", help="configuration (default: twin-jet)")
+    p.add_argument(
+        "--preset",
+        default="vicroy",
+        metavar="NAME",
+        help=f"microburst preset, one of {', '.join(PRESETS)} (default vicroy)",
+    )
+    p.add_argument(
+        "--aircraft",
+        default="twin-jet",
+        metavar="NAME",
+        help=f"configuration, one of {', '.join(AIRCRAFT_NAMES)} (default twin-jet)",
+    )
     p.add_argument(
         "--crossing-height",
         type=float,
@@ -41,25 +55,38 @@ def register(subparsers) -> None:
         type=float,
         default=0.0,
         metavar="M",
-        help="track offset from the axis [m], positive with the centre to the left",
+        help="track offset from the axis [m], positive with the centre to the left (default 0)",
     )
     p.add_argument(
         "--spacing",
         type=float,
         default=10.0,
         metavar="M",
-        help="output spacing along the path [m] (default: 10)",
+        help="output spacing along the path [m] (default 10)",
     )
-    p.add_argument("--n-chord", type=int, default=None, help="chordwise panels (override)")
-    p.add_argument("--n-span", type=int, default=None, help="spanwise panels (override)")
+    p.add_argument(
+        "--n-chord",
+        type=int,
+        default=None,
+        metavar="N",
+        help="chordwise panels of every surface (default: the aircraft file's)",
+    )
+    p.add_argument(
+        "--n-span",
+        type=int,
+        default=None,
+        metavar="N",
+        help="spanwise panels per half-surface (default: the aircraft file's)",
+    )
     p.add_argument(
         "--out",
         type=Path,
         default=None,
         metavar="DIR",
-        help="write figures (PNG) and encounter.csv into DIR",
+        help="also write the figures (PNG) and encounter.csv into DIR (new, empty or an "
+        "earlier --out of this command; nothing of yours is replaced)",
     )
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=run)
 
 
@@ -75,7 +102,7 @@ def _format(summary: dict) -> str:
     lines = [
         f"encounter: preset {summary['preset']['name']}, aircraft {summary['aircraft']}, "
         f"crossing height {summary['preset']['crossing_height_m']:.1f} m, offset "
-        f"{summary['preset']['lateral_offset_m']:.1f} m, {summary['n_points']} points",
+        f"{summary['preset']['lateral_offset_m']:.1f} m, {counted(summary['n_points'], 'point')}",
         f"{'':28s}{'this project':>22s}   {'paper':>20s}",
         f"{'true airspeed [kt]':28s}{pair(r['tas_kt']):>22s}   {pair(pr['tas_kt']):>20s}",
         f"{'alpha change [deg]':28s}{pair(r['alpha_change_deg']):>22s}   "
@@ -88,7 +115,7 @@ def _format(summary: dict) -> str:
         f"{paper['peak_elevator_authority_pct']:20.1f}",
         "peak allocation fraction (all moments together): "
         + ("unreachable at some points" if peak_t is None else f"{peak_t:.4f}")
-        + f"; {summary['n_infeasible']} point(s) beyond full travel",
+        + f"; {counted(summary['n_infeasible'], 'point')} beyond full travel",
         f"sign: {summary['sign_convention']}",
         *(f"note: {n}" for n in summary["notes"]),
         "control powers used:",

@@ -406,43 +406,141 @@ def _run_modemap(args) -> int:
 
 
 def _common(p) -> None:
-    p.add_argument("--closure", choices=CLOSURES, default="none", help="closure rule")
-    p.add_argument("--base", metavar="G.json", help="base gradient tensor (earth axes, 1/s)")
-    p.add_argument("--point", metavar="G.json", help="tensor for --closure point")
-    p.add_argument("--terms", choices=("paper", "full"), default="paper")
+    p.add_argument(
+        "--closure",
+        choices=CLOSURES,
+        default="none",
+        help="how the other gradients follow the swept one: none (only it, default), 2d "
+        "(dU/dX = -dW/dZ), axisymmetric (dU/dX = dV/dY = -dW/dZ / 2), point (the shape of "
+        "the --point tensor)",
+    )
+    p.add_argument(
+        "--base",
+        metavar="G.json",
+        help="base gradient tensor added to every point: a JSON 3 x 3 list [1/s], earth axes "
+        "(NED), G[i][j] = dU_i/dX_j, or an object with key G_e (default zero)",
+    )
+    p.add_argument(
+        "--point",
+        metavar="G.json",
+        help="gradient tensor whose shape --closure point follows (same format as --base)",
+    )
+    p.add_argument(
+        "--terms",
+        choices=("paper", "full"),
+        default="paper",
+        help="shear terms of the model: paper (rolling moment only, default) or full (the "
+        "yawing-moment and side-force terms too)",
+    )
     p.add_argument(
         "--attitude",
         default="trim",
+        metavar="trim|level|DEG",
         help="reference attitude of the shear terms: trim (default, consistent with the "
-        "body-axis coefficients), level (the paper's theta = 0 simplification), or deg",
+        "body-axis coefficients), level (the paper's theta = 0 simplification), or a pitch "
+        "attitude in degrees",
     )
-    p.add_argument("--coefficients", choices=COEFFICIENT_SOURCES, default="lattice")
-    p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.add_argument("--out", metavar="DIR", help="write figures and JSON here")
+    p.add_argument(
+        "--coefficients",
+        choices=COEFFICIENT_SOURCES,
+        default="lattice",
+        help="source of the shear coefficients: lattice (the twin-jet's vortex lattice at the "
+        "trim alpha, default) or lifting-line (closed-form, fast)",
+    )
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="also write the figures (PNG) and data into DIR (new, empty or an earlier --out "
+        "of this command; nothing of yours is replaced)",
+    )
 
 
 def register(subparsers) -> None:
     """Add ``lateral``, ``sweep`` and ``modemap`` to the `windshear` parser."""
-    p = subparsers.add_parser("lateral", help="baseline lateral eigenvalues and calibration")
-    p.add_argument("--frame", choices=("stability", "body"), default="stability")
-    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p = subparsers.add_parser(
+        "lateral",
+        help="baseline lateral eigenvalues and calibration",
+        description="The default lateral model of the twin-jet (1500 ft, 125 kt, trimmed "
+        "level), calibrated to the paper's baseline eigenvalues: state matrix, eigenvalues "
+        "with mode names, damping, frequency and time constants, MIL-F-8785C levels, and "
+        "the calibration report.",
+    )
+    p.add_argument(
+        "--frame",
+        choices=("stability", "body"),
+        default="stability",
+        help="axes of the printed state space: stability (default) or body",
+    )
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(func=_run_lateral)
 
-    p = subparsers.add_parser("sweep", help="eigenvalues over one wind gradient")
-    p.add_argument(
-        "--gradient", default="W_Z", help=f"earth-axis gradient, one of {', '.join(GRADIENT_NAMES)}"
+    p = subparsers.add_parser(
+        "sweep",
+        help="eigenvalues over one wind gradient",
+        description="Eigenvalues, mode names, counts and levels of the lateral model as one "
+        "earth-axis wind gradient runs from --from to --to in steps of --step (the paper's "
+        "Figs. 9-10: dW/dZ from -0.3 to 0.3 1/s in 0.05 steps), with the exact breakaway "
+        "points and imaginary-axis crossings of the root locus.",
     )
-    p.add_argument("--from", dest="start", type=float, default=-0.3, help="1/s")
-    p.add_argument("--to", dest="stop", type=float, default=0.3, help="1/s")
-    p.add_argument("--step", type=float, default=0.05, help="1/s (> 0)")
+    p.add_argument(
+        "--gradient",
+        default="W_Z",
+        metavar="NAME",
+        help=f"earth-axis gradient, one of {', '.join(GRADIENT_NAMES)} (default W_Z)",
+    )
+    p.add_argument(
+        "--from",
+        dest="start",
+        type=float,
+        default=-0.3,
+        metavar="A",
+        help="first value [1/s] (default -0.3)",
+    )
+    p.add_argument(
+        "--to",
+        dest="stop",
+        type=float,
+        default=0.3,
+        metavar="B",
+        help="last value [1/s] (default 0.3)",
+    )
+    p.add_argument(
+        "--step", type=float, default=0.05, metavar="H", help="step [1/s], > 0 (default 0.05)"
+    )
     _common(p)
     p.set_defaults(func=_run_sweep)
 
-    p = subparsers.add_parser("modemap", help="mode structure over two wind gradients")
-    p.add_argument("--x", default="W_Z", help="x gradient (closure applies to it)")
-    p.add_argument("--y", default="W_X", help="y gradient")
-    p.add_argument("--x-range", nargs=2, type=float, default=(-0.3, 0.3), metavar=("A", "B"))
-    p.add_argument("--y-range", nargs=2, type=float, default=(-0.3, 0.3), metavar=("A", "B"))
-    p.add_argument("--n", type=int, default=101, help="points per axis")
+    p = subparsers.add_parser(
+        "modemap",
+        help="mode structure over two wind gradients",
+        description="The lateral mode structure (which roots are oscillatory, how many are "
+        "unstable, the MIL-F-8785C levels) on an N x N grid of two earth-axis wind "
+        "gradients, with the exact boundaries between the structures as curves.",
+    )
+    p.add_argument(
+        "--x",
+        default="W_Z",
+        metavar="NAME",
+        help="gradient along x, the one --closure applies to (default W_Z)",
+    )
+    p.add_argument("--y", default="W_X", metavar="NAME", help="gradient along y (default W_X)")
+    p.add_argument(
+        "--x-range",
+        nargs=2,
+        type=float,
+        default=(-0.3, 0.3),
+        metavar=("A", "B"),
+        help="range of the x gradient [1/s] (default -0.3 0.3)",
+    )
+    p.add_argument(
+        "--y-range",
+        nargs=2,
+        type=float,
+        default=(-0.3, 0.3),
+        metavar=("A", "B"),
+        help="range of the y gradient [1/s] (default -0.3 0.3)",
+    )
+    p.add_argument("--n", type=int, default=101, help="points per axis, 2 to 2000 (default 101)")
     _common(p)
     p.set_defaults(func=_run_modemap)

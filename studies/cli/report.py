@@ -13,6 +13,9 @@ DEFAULT_OUT = "windshear-report"
 
 def register(subparsers) -> None:
     """Add the ``report`` sub-command to the `windshear` parser."""
+    from aero.aircraft import AIRCRAFT_NAMES
+    from aero.wind import PRESETS
+
     p = subparsers.add_parser(
         "report",
         help="reproduce the paper: every study, one HTML page with figures and tables",
@@ -21,14 +24,39 @@ def register(subparsers) -> None:
             "encounter and control authority, Figs. 4-7, the lifting-line check, Fig. 8, the "
             "lateral model, sweeps and mode map, Figs. 9-10) on the built-in defaults and "
             "write DIR/index.html, the figures as PNG, their data as CSV and manifest.json. "
-            "The report is written to a temporary folder and moved into place when complete."
+            "DIR must be new, empty or an earlier report: in an earlier report only the "
+            "report's own files are replaced, anything else in it is kept; any other folder is "
+            "refused before the studies run."
         ),
     )
-    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"default {DEFAULT_OUT}/")
-    p.add_argument("--aircraft", default="twin-jet", metavar="NAME", help="default twin-jet")
-    p.add_argument("--preset", default="vicroy", metavar="NAME", help="microburst preset")
-    p.add_argument("--fast", action="store_true", help="coarse lattice and sweeps (for tests)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--out",
+        default=DEFAULT_OUT,
+        metavar="DIR",
+        help=f"folder of the report (default {DEFAULT_OUT}/ in the working directory)",
+    )
+    p.add_argument(
+        "--aircraft",
+        default="twin-jet",
+        metavar="NAME",
+        help=f"configuration of the encounter study, one of {', '.join(AIRCRAFT_NAMES)} "
+        "(default twin-jet)",
+    )
+    p.add_argument(
+        "--preset",
+        default="vicroy",
+        metavar="NAME",
+        help=f"microburst preset, one of {', '.join(PRESETS)} (default vicroy)",
+    )
+    p.add_argument(
+        "--fast",
+        action="store_true",
+        help="coarse lattice (4 x 10 panels per surface), coarse sweeps and a 41 x 41 mode "
+        "map: seconds instead of about a minute, for trying things out and for tests",
+    )
+    p.add_argument(
+        "-q", "--quiet", action="store_true", help="no progress bars and no closing time line"
+    )
     p.set_defaults(func=run)
 
 

@@ -56,3 +56,9 @@ def _aircraft_notes(name: str, *, only_new: bool = False) -> tuple[str, ...]:
         known = set(load_aircraft("twin-jet").notes)
         notes = tuple(n for n in notes if n not in known)
     return tuple(f"{name}: {n}" for n in notes)
+
+
+def counted(n: int, noun: str, plural: str | None = None) -> str:
+    """``"1 point"``, ``"2 points"``: a count with its noun in the right number."""
+    n = int(n)
+    return f"{n} {noun if n == 1 else (plural or noun + 's')}"

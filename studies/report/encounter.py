@@ -10,6 +10,7 @@ from aero.coefficients import ROWS
 from studies.report.common import (
     ALPHA_COEFFICIENTS,
     coefficients_for,
+    counted,
 )
 from studies.report.content import Comparison, ReportFigure, ReportOptions, Series, StudyOutput
 
@@ -262,7 +263,8 @@ def _authority_comparisons(label, on_axis, offset, peaks, worst) -> list[Compari
         Comparison(
             f"{label}: allocation, smallest uniform travel fraction (offset track)",
             "not computed (beyond the paper)",
-            f"peak t = {t_peak:.3f}; {offset.allocation.n_infeasible} points beyond full travel",
+            f"peak t = {t_peak:.3f}; {counted(offset.allocation.n_infeasible, 'point')} "
+            "beyond full travel",
             float(t_peak) if math.isfinite(t_peak) else float("nan"),
             "n/a",
             "qualitative",
@@ -384,7 +386,7 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
         text=(
             f"Configuration {aircraft}; preset {preset.name}: {preset.description} "
             f"Path: 3 deg glide slope, 140 kt ground speed, zero Euler angles, "
-            f"{r0.n_points} points. Coefficients from the lattice at the still-air "
+            f"{counted(r0.n_points, 'point')}. Coefficients from the lattice at the still-air "
             f"alpha {math.degrees(r0.alpha0):.1f} deg, applied through alpha C + D."
         ),
         figures=tuple(figs),

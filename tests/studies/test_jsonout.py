@@ -74,3 +74,10 @@ def test_layout_indents_objects_and_keeps_arrays_on_one_line():
 def test_to_plain_output_is_strict_json():
     plain = to_plain({"x": np.array([np.nan]), "y": math.inf})
     json.dumps(plain, allow_nan=False)  # raises on NaN or inf
+
+
+@pytest.mark.parametrize(("n", "text"), [(0, "0 points"), (1, "1 point"), (2, "2 points")])
+def test_counts_take_the_right_number(n, text):
+    from studies.report.common import counted
+
+    assert counted(n, "point") == text

@@ -1,0 +1,52 @@
+"""Help texts of every command: a description, help on every option, defaults, no markup."""
+
+from __future__ import annotations
+
+import argparse
+
+import pytest
+
+from aero.aircraft import AIRCRAFT_NAMES
+from aero.wind import PRESETS
+from studies.cli import COMMANDS, build_parser
+
+
+def _subparsers():
+    parser = build_parser(load_all=True)
+    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return action.choices
+
+
+@pytest.mark.parametrize("name", [c.name for c in COMMANDS])
+def test_every_command_has_a_description_and_help_on_every_option(name):
+    # Issue 12, item 8: lateral, sweep and modemap had no description; --frame, --terms,
+    # --coefficients, --x-range had no help; coefficients --help showed reST markup.
+    p = _subparsers()[name]
+    assert p.description and len(p.description) > 40, name
+    assert "``" not in p.description and ":func:" not in p.description
+    for action in p._actions:
+        if isinstance(action, argparse._HelpAction):
+            continue
+        flag = action.option_strings[-1]
+        assert action.help, f"{name} {flag} has no help"
+        assert "``" not in action.help, f"{name} {flag}: reST markup in the help"
+        if action.default not in (None, False) and action.default != argparse.SUPPRESS:
+            # An option with a default says what it is.
+            assert "default" in action.help, f"{name} {flag}: default not stated"
+
+
+@pytest.mark.parametrize("name", ["report", "coefficients", "encounter"])
+def test_aircraft_and_preset_help_list_the_names(name):
+    options = {a.option_strings[-1]: a for a in _subparsers()[name]._actions}
+    assert all(n in options["--aircraft"].help for n in AIRCRAFT_NAMES)
+    assert "see --help" not in options["--aircraft"].help
+    if "--preset" in options:
+        assert all(n in options["--preset"].help for n in PRESETS)
+
+
+def test_ranges_state_their_units():
+    sub = _subparsers()
+    for name, flags in (("sweep", ("--from", "--to", "--step")), ("modemap", ("--x-range",))):
+        options = {a.option_strings[-1]: a for a in sub[name]._actions}
+        for flag in flags:
+            assert "[1/s]" in options[flag].help, (name, flag)
