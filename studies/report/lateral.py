@@ -284,7 +284,7 @@ def _beyond_paper_comparisons(sweeps: LateralSweeps, model) -> list[Comparison]:
             "n/a",
             "qualitative",
             "the yawing-moment and side-force stiffness terms built the same way as C_l_phi, "
-            "C_l_psi (docs/theory.md, section 7)",
+            "C_l_psi (lateral.shear.shear_stiffness; theory notes of the documentation, section 7)",
         )
     )
     level_names = ", ".join(HQ_CRITERIA)
@@ -421,7 +421,8 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
             + ". Calibrated roots: "
             + "; ".join(f"{z.real:+.4f}{z.imag:+.4f}j" for z in np.asarray(cal.eigenvalues))
             + ". Shear terms from the lattice's shear coefficients at the "
-            "trim alpha through the rotation derivatives (docs/theory.md, section 7)."
+            "trim alpha through the rotation derivatives (lateral.shear.shear_stiffness; theory "
+            "notes of the documentation, section 7)."
         ),
         figures=figures,
         series=(

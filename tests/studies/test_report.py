@@ -215,3 +215,25 @@ def test_same_inputs_give_the_same_numbers(report):
     assert [c.value for c in again.comparisons] == [c.value for c in first.comparisons]
     for a, b in zip(again.series, first.series, strict=True):
         np.testing.assert_array_equal(a.rows, b.rows)
+
+
+def test_the_reports_own_text_cites_only_files_of_the_installed_package(report):
+    # Issue 12, item 8: outputs cited docs/theory.md, which the installed package does not
+    # hold. Every file path in the studies' text, captions and comparison rows must exist in
+    # the installed packages (or be a file of the report itself).
+    import re
+    from importlib import resources
+
+    out, result, page = report
+    texts = []
+    for s in result.studies:
+        texts += [s.text, *(f.caption for f in s.figures)]
+        texts += [c.reason for c in s.comparisons] + [c.ours for c in s.comparisons]
+    written = {p.name for p in out.iterdir()}
+    for text in texts:
+        for path in re.findall(r"[\w./-]+\.(?:md|py|toml|avl|json|csv|png)\b", text):
+            if path in written:
+                continue
+            package, _, rest = path.partition("/")
+            assert package in ("aero", "lateral", "studies") and rest, path
+            assert resources.files(package).joinpath(rest).is_file(), path
