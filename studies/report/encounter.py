@@ -211,20 +211,33 @@ def _authority_comparisons(label, on_axis, offset, peaks, worst) -> list[Compari
     roll1 = offset.authority.peak_roll_pct
     elev0 = on_axis.authority.peak_elevator_pct
     ratio_roll = roll1 / PAPER_PEAK_ROLL_PCT
+    ratio_roll0 = roll0 / PAPER_PEAK_ROLL_PCT
     comps.append(
         Comparison(
-            f"{label}: peak roll authority [%]",
+            f"{label}: peak roll authority on the paper's track [%]",
             f"up to {PAPER_PEAK_ROLL_PCT:g} %",
-            f"{roll0:.2g} % on the paper's track; upper envelope over offsets 0-"
-            f"{max(peaks[:, 0]):.0f} m: {roll1:.1f} % (at {worst:.0f} m)",
+            f"{roll0:.2g} %",
+            roll0,
+            f"x{ratio_roll0:.2f}",
+            "reproduced" if 1 / 1.5 <= ratio_roll0 <= 1.5 else "differs",
+            "criterion: within a factor 1.5. In a vertical plane through the axis of an "
+            "axisymmetric field (the paper's track) every lateral gradient vanishes, so the "
+            "symmetric airplane at zero bank, sideslip and crab feels no rolling moment at "
+            "all; the paper's cloud-model field was not exactly axisymmetric along its path",
+        )
+    )
+    comps.append(
+        Comparison(
+            f"{label}: peak roll authority, largest over track offsets [%]",
+            f"up to {PAPER_PEAK_ROLL_PCT:g} % (on its own track)",
+            f"{roll1:.1f} % at an offset of {worst:.0f} m (scan 0-{max(peaks[:, 0]):.0f} m)",
             roll1,
             f"x{ratio_roll:.2f}",
-            "reproduced" if 1 / 1.5 <= ratio_roll <= 1.5 else "differs",
-            "in a vertical plane through the axis of an axisymmetric field (the paper's "
-            "track) every lateral gradient vanishes, so the symmetric airplane at zero bank, "
-            "sideslip and crab feels no rolling moment at all; the paper's cloud-model field "
-            "was not exactly axisymmetric along its path. The envelope is the largest peak over "
-            "the offset scan (its value depends on the scan); criterion: within a factor 1.5",
+            "qualitative",
+            "beyond the paper's track: the offset with the largest roll demand is chosen from "
+            "the scan, so this is a size check, not a reproduction ("
+            + ("within" if 1 / 1.5 <= ratio_roll <= 1.5 else "outside")
+            + " a factor 1.5 of the paper's number)",
         )
     )
     ratio_e = elev0 / PAPER_PEAK_ELEVATOR_PCT

@@ -17,12 +17,14 @@ import html
 import io
 import platform
 import time
+from collections import Counter
 from collections.abc import Sequence
 from importlib import metadata, resources
 from pathlib import Path
 
 from aero.errors import StudyError
 from studies.report.content import (
+    VERDICTS,
     ReportOptions,
     ReportResult,
     Series,
@@ -75,6 +77,58 @@ def _show(value) -> str:
     return str(value)
 
 
+def _verdict_counts(comparisons) -> str:
+    counts = Counter(c.verdict for c in comparisons)
+    return ", ".join(f"{counts[v]} {v}" for v in VERDICTS if counts[v])
+
+
+def _verdict_summary(studies: Sequence[StudyOutput]) -> str:
+    """The count of every verdict, first over the report, then per study."""
+    rows = [c for s in studies for c in s.comparisons]
+    per_study = "".join(
+        f"<li>{html.escape(s.title)}: {_verdict_counts(s.comparisons)}</li>"
+        for s in studies
+        if s.comparisons
+    )
+    return (
+        f'<p id="verdicts"><b>{len(rows)} comparisons: {_verdict_counts(rows)}.</b> '
+        "Reproduced: a stated criterion holds against the paper's number; by construction: "
+        "an input was calibrated or fitted to that number; differs: the criterion fails "
+        "(the reason says why); qualitative: the paper gives no number to compare with.</p>"
+        f"<ul>{per_study}</ul>"
+    )
+
+
+def _comparison_rows(index: int, study: StudyOutput) -> list[str]:
+    """One study's rows of the comparison table under a heading row with its counts; a
+    reason shared by consecutive rows is written once (one cell over those rows)."""
+    esc = html.escape
+    rows = [
+        f'<tr class="group"><th colspan="6" style="text-align:left">'
+        f'<a href="#study-{index}">{esc(study.title)}</a>: '
+        f"{_verdict_counts(study.comparisons)}</th></tr>"
+    ]
+    comps = study.comparisons
+    k = 0
+    while k < len(comps):
+        span = 1
+        while k + span < len(comps) and comps[k + span].reason == comps[k].reason:
+            span += 1
+        for j in range(k, k + span):
+            c = comps[j]
+            reason = ""
+            if j == k:
+                attr = f' rowspan="{span}"' if span > 1 else ""
+                reason = f"<td{attr}>{esc(c.reason)}</td>"
+            rows.append(
+                f"<tr><td>{esc(c.item)}</td><td>{esc(c.paper)}</td>"
+                f'<td data-value="{c.value!r}">{esc(c.ours)}</td><td>{esc(c.difference)}</td>'
+                f'<td class="{c.verdict.replace(" ", "-")}">{c.verdict}</td>{reason}</tr>'
+            )
+        k += span
+    return rows
+
+
 def render_html(studies: Sequence[StudyOutput], figures_png: dict[str, bytes], opts) -> str:
     """The self-contained page: figures inlined as base64 PNG, the comparison table."""
     esc = html.escape
@@ -101,17 +155,13 @@ def render_html(studies: Sequence[StudyOutput], figures_png: dict[str, bytes], o
             f'<a href="#study-{i}">{esc(study.title)}</a>' for i, study in enumerate(studies)
         )
         + "</p>",
+        _verdict_summary(studies),
         '<table id="comparison"><tr><th>item</th><th>paper</th><th>this project</th>'
         "<th>difference</th><th>verdict</th><th>reason</th></tr>",
     ]
-    for study in studies:
-        for c in study.comparisons:
-            parts.append(
-                f"<tr><td>{esc(c.item)}</td><td>{esc(c.paper)}</td>"
-                f'<td data-value="{c.value!r}">{esc(c.ours)}</td><td>{esc(c.difference)}</td>'
-                f'<td class="{c.verdict.replace(" ", "-")}">{c.verdict}</td>'
-                f"<td>{esc(c.reason)}</td></tr>"
-            )
+    for i, study in enumerate(studies):
+        if study.comparisons:
+            parts += _comparison_rows(i, study)
     parts.append("</table>")
     for i, study in enumerate(studies):
         parts.append(f'<h2 id="study-{i}">{esc(study.title)}</h2><p>{esc(study.text)}</p>')

@@ -165,13 +165,21 @@ def test_authority_rows_follow_the_scan_and_the_papers_numbers(report):
     out, result, _ = report
     rows = _rows(result)
     _, scan = _csv(out, "offset_scan")
-    roll = rows["Microburst encounter: peak roll authority [%]"]
-    # The envelope is the largest peak over the offset scan.
-    assert roll.value == pytest.approx(scan[:, 1].max(), rel=1e-12)
+    # Issue 12, item 10: the row on the paper's own track comes first and carries the verdict.
+    items = [c.item for s in result.studies for c in s.comparisons]
+    track = "Microburst encounter: peak roll authority on the paper's track [%]"
+    envelope = "Microburst encounter: peak roll authority, largest over track offsets [%]"
+    assert items.index(track) + 1 == items.index(envelope)
+    roll = rows[track]
     # On the paper's track (offset 0) the symmetric airplane feels no rolling moment: only
-    # round-off of the lattice solve remains.
+    # round-off of the lattice solve remains, so the paper's 9 % is not reproduced there.
     assert scan[0, 0] == 0.0 and scan[0, 1] < 1e-9
-    assert roll.verdict == ("reproduced" if 9.0 / 1.5 <= roll.value <= 9.0 * 1.5 else "differs")
+    assert roll.value == pytest.approx(scan[0, 1], rel=1e-12, abs=1e-15)
+    assert roll.verdict == "differs"
+    # The envelope is the largest peak over the offset scan: a chosen track, so no verdict.
+    env = rows[envelope]
+    assert env.value == pytest.approx(scan[:, 1].max(), rel=1e-12)
+    assert env.verdict == "qualitative"
     elev = rows["Microburst encounter: peak elevator authority [%]"]
     assert elev.value == pytest.approx(scan[0, 2], rel=1e-12)
     assert elev.verdict == ("reproduced" if 21.0 / 1.5 <= elev.value <= 21.0 * 1.5 else "differs")

@@ -139,3 +139,39 @@ def test_report_from_before_the_file_lists_is_still_replaced_without_losing_file
     # Not known to be ours for certain: left in place, never removed.
     assert (out / "old_figure.png").read_bytes() == b"old, not written again"
     assert (out / "notes.txt").read_text() == "mine"
+
+
+def _three_rows(options, shared):
+    same = "one reason shared by two rows"
+    return StudyOutput(
+        title="stand-in study",
+        text="rows only",
+        comparisons=(
+            Comparison("a", "1", "1", 1.0, "0", "reproduced", same),
+            Comparison("b", "2", "2", 2.0, "0", "reproduced", same),
+            Comparison("c", "3", "4", 4.0, "1", "differs", "another reason"),
+        ),
+    )
+
+
+def test_comparison_table_counts_verdicts_first_and_groups_rows_by_study(tmp_path):
+    # Issue 12, item 10: no summary of the verdicts, long reasons repeated row after row.
+    out = tmp_path / "rep"
+    result = build_report(
+        out,
+        options=ReportOptions(),
+        studies=[("s", _study), ("t", _three_rows)],
+        progress=False,
+    )
+    page = result.path.read_text()
+    summary = page.index("4 comparisons: 3 reproduced, 1 differs.")
+    assert summary < page.index('<table id="comparison">')
+    assert "<li>stand-in study: 2 reproduced, 1 differs</li>" in page
+    group = page.index('<a href="#study-1">stand-in study</a>: 2 reproduced, 1 differs')
+    assert page.index('<table id="comparison">') < group < page.index("<td>a</td>")
+    # The shared reason is written once, over both of its rows.
+    assert page.count("one reason shared by two rows") == 1
+    assert '<td rowspan="2">one reason shared by two rows</td>' in page
+    parser = TableValues()
+    parser.feed(page)
+    assert parser.values == [1.0 / 3.0, 1.0, 2.0, 4.0]
