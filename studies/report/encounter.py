@@ -343,6 +343,14 @@ def _encounter_figures(stem, preset, on_axis, offset, peaks, worst) -> list[Repo
             "path is at 0); the grey line marks the offset used for Figs. 5-7.",
         ),
     ]
+    if stem:
+        # The path and the air data depend on the field and the path only: the same as the
+        # main section's, so not drawn twice; every other caption says which airplane.
+        figs = [
+            ReportFigure(f.stem, f.figure, "With the vertical fin (twin-jet-fin): " + f.caption)
+            for f in figs
+            if f.stem not in (f"{stem}fig4_path", f"{stem}air_data")
+        ]
     return figs
 
 

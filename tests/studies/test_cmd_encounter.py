@@ -361,3 +361,41 @@ def test_out_never_replaces_a_file_of_the_user(stand_in_solver, capsys, tmp_path
     assert err.count("\n") == 1 and "not written by windshear" in err
     assert (mine / "encounter.csv").read_text() == "my data"
     assert sorted(p.name for p in mine.iterdir()) == ["encounter.csv"]
+
+
+def test_figure_defects_of_issue_12_stay_fixed(stand_in_solver):
+    """Issue 12, item 9: identical surface curves both visible and named; the air-data
+    legend outside the axes; round colour-bar ticks and an arrow scale on the path."""
+    from studies.encounter import run_encounter
+    from studies.report.figures import encounter as fe
+    from studies.report.figures.render import png_bytes
+
+    study = run_encounter(spacing=200.0, lateral_offset=150.0)
+    r = study.result
+    fig = fe.figure_allocation(study.allocation, r)
+    ax = fig.axes[1]
+    lines = ax.get_lines()
+    names = list(study.allocation.controls.names)
+    assert len(lines) == len(names)
+    styles = {(ln.get_linestyle(), ln.get_linewidth()) for ln in lines}
+    assert len(styles) == len(lines)  # no curve can hide exactly under another
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    curves = [np.asarray(ln.get_ydata()) for ln in lines]
+    for k in range(1, len(curves)):
+        equal = [j for j in range(k) if np.array_equal(curves[j], curves[k])]
+        if equal:
+            assert labels[k] == f"{names[k]} (= {names[equal[0]]})"
+
+    fig = fe.figure_air_data(r)
+    png_bytes(fig)  # lay out and draw
+    ax_g = fig.axes[2]
+    legend_box = ax_g.get_legend().get_window_extent()
+    assert legend_box.x0 >= ax_g.get_window_extent().x1  # beside the axes, covers nothing
+
+    fig = fe.figure_path(r, study.preset.field, n_x=20, n_h=10)
+    png_bytes(fig)
+    cbar_ax = fig.axes[1]
+    ticks = cbar_ax.get_yticks()
+    assert np.allclose(ticks, np.round(ticks))  # whole m/s, not 18.08 / 12.05 / 6.03
+    keys = [c for c in fig.axes[0].get_children() if type(c).__name__ == "QuiverKey"]
+    assert len(keys) == 1 and keys[0].text.get_text().endswith("m/s")

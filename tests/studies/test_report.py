@@ -245,3 +245,16 @@ def test_the_reports_own_text_cites_only_files_of_the_installed_package(report):
             package, _, rest = path.partition("/")
             assert package in ("aero", "lateral", "studies") and rest, path
             assert resources.files(package).joinpath(rest).is_file(), path
+
+
+def test_fin_section_draws_no_figure_twice(report):
+    # Issue 12, item 9: the fin section repeated the path and air-data figures of the main
+    # section (they depend on the field and the path only) and reused their captions.
+    out, result, page = report
+    figs = [f for s in result.studies for f in s.figures]
+    stems = [f.stem for f in figs]
+    assert "fin_fig4_path" not in stems and "fin_air_data" not in stems
+    captions = [f.caption for f in figs]
+    assert len(set(captions)) == len(captions)
+    pngs = [(out / f"{s}.png").read_bytes() for s in stems]
+    assert len(set(pngs)) == len(pngs)

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from aero.coefficients import COLUMNS
 from aero.errors import StudyError
@@ -67,11 +68,15 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
     fig = Figure(figsize=(8.0, 4.2), layout="constrained")
     ax = fig.add_subplot()
     lim = float(np.max(np.abs(up))) or 1.0
-    cs = ax.contourf(S, H, up, levels=np.linspace(-lim, lim, 21), cmap="RdBu")
-    fig.colorbar(cs, ax=ax, label="vertical wind (up) [m/s]")
+    # Round levels (..., -2, 0, 2, ... m/s), not 21 divisions of the field's own maximum.
+    levels = MaxNLocator(nbins=20, symmetric=True).tick_values(-lim, lim)
+    cs = ax.contourf(S, H, up, levels=levels, cmap="RdBu")
+    cbar = fig.colorbar(cs, ax=ax, label="vertical wind (up) [m/s]")
+    ticks = MaxNLocator(nbins=8, symmetric=True).tick_values(-lim, lim)
+    cbar.set_ticks(ticks[(ticks >= levels[0]) & (ticks <= levels[-1])])
     step_x = max(n_x // 24, 1)
     step_h = max(n_h // 12, 1)
-    ax.quiver(
+    arrows = ax.quiver(
         S[::step_h, ::step_x],
         H[::step_h, ::step_x],
         along[::step_h, ::step_x],
@@ -82,6 +87,11 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
         width=0.002,
         color="0.2",
     )
+    speed = float(np.hypot(along, up).max())
+    if speed > 0.0:
+        # The arrows' scale: one arrow of a round speed near half the largest.
+        ref = float(MaxNLocator(nbins=2, steps=[1, 2, 5, 10]).tick_values(0.0, speed / 2)[1])
+        ax.quiverkey(arrows, 0.04, 0.06, ref, f"wind {ref:g} m/s", labelpos="E", coordinates="axes")
     ax.plot(result.s, result.height, "k-", lw=2.0, label="flight path")
     ax.set_xlabel("distance along track from the point abeam the centre [m]")
     ax.set_ylabel("height [m]")
@@ -118,7 +128,8 @@ def figure_air_data(result: EncounterResult) -> Figure:
     for v in PAPER_RANGES.shear_per_s:
         axs[2].axhline(v, ls="--", color="0.5")
     axs[2].set_ylabel("body-axis gradient [1/s]")
-    axs[2].legend(ncol=5, fontsize="small", loc="lower right")
+    # Beside the axes: inside, the legend covered the w_x minimum.
+    axs[2].legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
     axs[2].set_xlabel("distance along track [m]")
     axs[0].set_title("Air data along the path (dashed: the paper's ranges)")
     return fig
@@ -180,11 +191,26 @@ def figure_allocation(allocation: Allocation, result: EncounterResult) -> Figure
     axs[0].set_ylabel("travel fraction [-]")
     axs[0].legend(loc="upper right")
     cs = allocation.controls
+    drawn: list[tuple[str, np.ndarray]] = []
+    styles = ("-", "--", "-.", ":")
     for k, name in enumerate(cs.names):
         span = cs.upper[k] if cs.upper[k] >= -cs.lower[k] else -cs.lower[k]
-        axs[1].plot(result.s, allocation.u[:, k] / span, label=name)
+        curve = allocation.u[:, k] / span
+        # A surface moved exactly like an earlier one would hide under it: say so, and
+        # give every surface its own line style and width so that both stay visible.
+        scale = max(float(np.abs(curve).max()), 1e-12)
+        same = [n for n, c in drawn if float(np.abs(c - curve).max()) <= 2e-3 * scale]
+        label = name + (f" (= {same[0]})" if same else "")
+        axs[1].plot(
+            result.s,
+            curve,
+            styles[k % len(styles)],
+            lw=2.6 - 0.5 * min(k, 3),
+            label=label,
+        )
+        drawn.append((name, curve))
     axs[1].set_ylabel("deflection / largest travel [-]")
-    axs[1].legend(ncol=4, fontsize="small")
+    axs[1].legend(ncol=4, fontsize="small", loc="lower right")  # below the flat tails
     axs[1].set_xlabel("distance along track [m]")
     axs[0].set_title(f"Control allocation (CasADi {allocation.solver})")
     return fig

@@ -10,6 +10,7 @@ import control
 import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from lateral.modemap import STRUCTURES, ModeMap
@@ -99,6 +100,7 @@ def plot_eigenvalue_distribution(
     """
     slow = _slow(sweep)
     fig = Figure(figsize=(10, 4.5), layout="constrained")
+    fig.get_layout_engine().set(wspace=0.06)
     ax1, ax2 = fig.subplots(1, 2)
     v = np.repeat(sweep.values[:, None], 2, axis=1)
     sc = ax1.scatter(slow.real.ravel(), slow.imag.ravel(), c=v.ravel(), cmap="coolwarm", s=14)
@@ -122,7 +124,10 @@ def plot_eigenvalue_distribution(
     ax1.axvline(0.0, color="k", lw=0.6)
     ax1.set_xlabel("Re [1/s]")
     ax1.set_ylabel("Im [1/s]")
-    fig.colorbar(sc, ax=ax1, label=f"{sweep.gradient} [1/s]")
+    # The colour bar's label on top of the bar, not beside it: beside, it met the right
+    # panel's y label.
+    cbar = fig.colorbar(sc, ax=ax1)
+    cbar.ax.set_title(f"{sweep.gradient}\n[1/s]", fontsize=8)
     for j in range(2):
         ax2.plot(sweep.values, slow[:, j].real, "o", ms=3, label=f"Re, root {j + 1}")
         ax2.plot(sweep.values, np.abs(slow[:, j].imag), "x", ms=4, label=f"|Im|, root {j + 1}")
@@ -174,15 +179,42 @@ def plot_root_locus(
     return fig
 
 
+def _label_unstable_regions(ax, mm: ModeMap) -> None:
+    """Write "n unstable roots" inside the largest region of each count, at its point
+    farthest from the region's edge (black on white: readable on every colour)."""
+    from scipy import ndimage
+
+    for n in np.unique(mm.unstable):
+        labels, count = ndimage.label(mm.unstable == n)
+        if count == 0:
+            continue
+        sizes = ndimage.sum(np.ones_like(labels), labels, index=np.arange(1, count + 1))
+        region = labels == 1 + int(np.argmax(sizes))
+        depth = ndimage.distance_transform_edt(np.pad(region, 1))[1:-1, 1:-1]
+        iy, ix = np.unravel_index(int(np.argmax(depth)), depth.shape)
+        ax.text(
+            mm.x[ix],
+            mm.y[iy],
+            f"{n} unstable root{'' if n == 1 else 's'}",
+            ha="center",
+            va="center",
+            fontsize=9,
+            color="k",
+            bbox={"boxstyle": "round", "fc": "white", "ec": "0.4", "alpha": 0.9},
+        )
+
+
 def plot_mode_map(mm: ModeMap) -> Figure:
     """Mode map: slow-pair structure on the grid, unstable-root count contours and the
     exact boundary curves (s = 0 line, s = j w curve, double-root curve)."""
-    fig = Figure(figsize=(7, 6), layout="constrained")
+    fig = Figure(figsize=(8.6, 6), layout="constrained")
     ax = fig.subplots()
     cmap = "Pastel1"
     ax.pcolormesh(mm.x, mm.y, mm.structure, cmap=cmap, vmin=0, vmax=8, shading="nearest")
-    cs = ax.contour(mm.x, mm.y, mm.unstable, levels=[0.5, 1.5, 2.5, 3.5], colors="grey")
-    ax.clabel(cs, fmt=lambda v: f"{v - 0.5:.0f}|{v + 0.5:.0f} unstable", fontsize=7)
+    ax.contour(
+        mm.x, mm.y, mm.unstable, levels=[0.5, 1.5, 2.5, 3.5], colors="0.35", linewidths=0.8
+    )
+    _label_unstable_regions(ax, mm)
     for curve, style, label in (
         (mm.zero_line, "k-", "root at s = 0"),
         (mm.jw_curve, "b-", "pair at s = +-j w"),
@@ -193,7 +225,14 @@ def plot_mode_map(mm: ModeMap) -> Figure:
     colours = matplotlib.colormaps[cmap](np.arange(4) / 8.0)
     patches = [Patch(color=c, label=name) for name, c in zip(STRUCTURES, colours, strict=True)]
     lines, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=lines + patches, fontsize=7, loc="upper left")
+    grid_line = Line2D([], [], color="0.35", lw=0.8, label="unstable-root count changes (grid)")
+    ax.legend(
+        handles=[*lines, grid_line, *patches],
+        fontsize=8,
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        borderaxespad=0.0,
+    )
     ax.set_xlabel(f"{mm.x_name} [1/s] ({mm.closure} closure)")
     ax.set_ylabel(f"{mm.y_name} [1/s]")
     ax.set_title("Mode map: spiral-yaw structure and exact boundaries", fontsize=9)
