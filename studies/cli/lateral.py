@@ -36,6 +36,7 @@ from lateral.sweep import (
     sweep_values,
 )
 from studies.cli.jsonout import dumps
+from studies.report.common import counted
 
 
 def _pair(z) -> list[float]:
@@ -139,7 +140,28 @@ def _print_roots(title: str, d: dict) -> None:
     print(f"  MIL-F-8785C levels (Class III, Cat. C) [R]: {lv}")
 
 
+def _stage(args, name: str) -> None:
+    """Show the stage the command is in (studies.cli.progress; nothing off a terminal)."""
+    step = getattr(args, "stage", None)
+    if step is not None:
+        step(name)
+
+
+def _with_progress(command: str, total: int, run):
+    """``run(args)`` inside a progress line of ``total`` stages (``_stage`` names them)."""
+
+    def wrapped(args) -> int:
+        from studies.cli.progress import stages
+
+        with stages(command, total) as step:
+            args.stage = step
+            return run(args)
+
+    return wrapped
+
+
 def _run_lateral(args) -> int:
+    _stage(args, "calibrating the model")
     model = default_model(frame=args.frame)
     cal = default_calibration()
     V = model.condition.V
@@ -232,11 +254,14 @@ def _run_sweep(args) -> int:
     gradient_index(args.gradient)
     values = sweep_values(args.start, args.stop, args.step)
     folder = _out_folder(args, "sweep", SWEEP_FILES)
+    _stage(args, "calibrating the model")
     model = default_model()
+    _stage(args, f"shear coefficients ({args.coefficients})")
     co = _coefficients(args, model)
     base = _read_tensor(args.base, "--base")
     point = _read_tensor(args.point, "--point")
     attitude = _attitude(args.attitude)
+    _stage(args, f"sweeping {counted(len(values), 'point')}")
     sw = sweep_gradient(
         model,
         co,
@@ -256,6 +281,7 @@ def _run_sweep(args) -> int:
         "note": "relative to uniform flow; the paper: 15-25 % over representative ranges",
     }
     if args.terms == "paper":
+        _stage(args, "root locus")
         loop = rank_one_loop(
             model,
             co,
@@ -278,6 +304,7 @@ def _run_sweep(args) -> int:
             if lo <= k <= hi
         ] + [{"value": float(k), "omega": 0.0} for k in pts.zero_k if lo <= k <= hi]
     if args.out:
+        _stage(args, "writing figures")
         fine = sweep_gradient(
             model,
             co,
@@ -353,8 +380,11 @@ def _run_modemap(args) -> int:
     folder = _out_folder(args, "modemap", MODEMAP_FILES)
     x = np.linspace(args.x_range[0], args.x_range[1], args.n)
     y = np.linspace(args.y_range[0], args.y_range[1], args.n)
+    _stage(args, "calibrating the model")
     model = default_model()
+    _stage(args, f"shear coefficients ({args.coefficients})")
     co = _coefficients(args, model)
+    _stage(args, f"mode map of {args.n} x {args.n} points")
     mm = mode_map(
         model,
         co,
@@ -390,6 +420,7 @@ def _run_modemap(args) -> int:
         },
     }
     if folder is not None:
+        _stage(args, "writing the figure")
         from studies.report.figures.lateral import plot_mode_map
         from studies.report.figures.render import png_bytes
 
@@ -473,7 +504,7 @@ def register(subparsers) -> None:
         help="axes of the printed state space: stability (default) or body",
     )
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
-    p.set_defaults(func=_run_lateral)
+    p.set_defaults(func=_with_progress("lateral", 1, _run_lateral))
 
     p = subparsers.add_parser(
         "sweep",
@@ -509,7 +540,7 @@ def register(subparsers) -> None:
         "--step", type=float, default=0.05, metavar="H", help="step [1/s], > 0 (default 0.05)"
     )
     _common(p)
-    p.set_defaults(func=_run_sweep)
+    p.set_defaults(func=_with_progress("sweep", 5, _run_sweep))
 
     p = subparsers.add_parser(
         "modemap",
@@ -543,4 +574,4 @@ def register(subparsers) -> None:
     )
     p.add_argument("--n", type=int, default=101, help="points per axis, 2 to 2000 (default 101)")
     _common(p)
-    p.set_defaults(func=_run_modemap)
+    p.set_defaults(func=_with_progress("modemap", 4, _run_modemap))

@@ -268,3 +268,24 @@ def test_sweep_out_problem_is_found_before_any_computation(capsys, tmp_path, mon
         assert target.read_text() == "x"
     else:
         assert (target / "sweep.json").read_text() == "my sweep"
+
+
+def test_stage_progress_names_each_stage_and_stays_off_pipes(capsys):
+    # Issue 12, item 7: lateral, sweep and modemap ran 3-7 s with nothing shown.
+    import io
+    import time
+
+    from studies.cli.progress import REFRESH_S, stages
+
+    buf = io.StringIO()
+    with stages("sweep", 2, disable=False, file=buf) as step:
+        step("calibrating the model")
+        time.sleep(2.5 * REFRESH_S)  # long enough for the refresh thread to redraw
+        step("sweeping 13 points")
+    text = buf.getvalue()
+    assert "windshear sweep: calibrating the model [0/2 stages" in text
+    assert "windshear sweep: sweeping 13 points [1/2 stages" in text
+    assert text.count("calibrating the model") >= 2  # redrawn while the stage ran
+    # Off a terminal (capsys: not a tty) a command prints no progress at all.
+    assert main(["sweep", "--step", "0.1", "--json"] + LL) == 0
+    assert capsys.readouterr().err == ""

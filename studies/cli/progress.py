@@ -1,0 +1,62 @@
+"""Progress of a command's stages on the terminal (stderr), never in a pipe or a file.
+
+The library computes without printing; the command line names the stage it is in
+(``calibrating the model``, ``sweeping 601 points``, ``writing figures``) on one tqdm line
+whose elapsed time keeps running during a long stage. The line is shown only when stderr
+is a terminal (tqdm's ``disable=None``) and is removed when the command ends, so piped or
+``--json`` output and the tests see nothing of it.
+"""
+
+from __future__ import annotations
+
+import threading
+from contextlib import contextmanager
+
+#: Seconds between refreshes of the elapsed time while a stage runs.
+REFRESH_S = 0.5
+
+
+@contextmanager
+def stages(command: str, total: int, *, disable: bool | None = None, file=None):
+    """A progress line for ``total`` stages of ``command``; yields ``step(name)``.
+
+    ``step(name)`` marks the previous stage done and shows ``name`` as the current one.
+    ``disable=None`` shows the line on a terminal only; True never; False always.
+    ``file`` is the stream (default stderr).
+    """
+    from tqdm import tqdm
+
+    bar = tqdm(
+        total=total,
+        desc=f"windshear {command}",
+        unit="stage",
+        leave=False,
+        disable=disable,
+        file=file,
+        bar_format="{desc} [{n_fmt}/{total_fmt} stages, {elapsed}]",
+    )
+    started = [False]
+    stop = threading.Event()
+
+    def tick():
+        while not stop.wait(REFRESH_S):
+            bar.refresh()
+
+    thread = None
+    if not bar.disable:
+        thread = threading.Thread(target=tick, name="windshear-progress", daemon=True)
+        thread.start()
+
+    def step(name: str) -> None:
+        if started[0]:
+            bar.update()
+        started[0] = True
+        bar.set_description_str(f"windshear {command}: {name}")
+
+    try:
+        yield step
+    finally:
+        stop.set()
+        if thread is not None:
+            thread.join()
+        bar.close()
