@@ -165,13 +165,21 @@ def test_authority_rows_follow_the_scan_and_the_papers_numbers(report):
     out, result, _ = report
     rows = _rows(result)
     _, scan = _csv(out, "offset_scan")
-    roll = rows["Microburst encounter: peak roll authority [%]"]
-    # The envelope is the largest peak over the offset scan.
-    assert roll.value == pytest.approx(scan[:, 1].max(), rel=1e-12)
+    # Issue 12, item 10: the row on the paper's own track comes first and carries the verdict.
+    items = [c.item for s in result.studies for c in s.comparisons]
+    track = "Microburst encounter: peak roll authority on the paper's track [%]"
+    envelope = "Microburst encounter: peak roll authority, largest over track offsets [%]"
+    assert items.index(track) + 1 == items.index(envelope)
+    roll = rows[track]
     # On the paper's track (offset 0) the symmetric airplane feels no rolling moment: only
-    # round-off of the lattice solve remains.
+    # round-off of the lattice solve remains, so the paper's 9 % is not reproduced there.
     assert scan[0, 0] == 0.0 and scan[0, 1] < 1e-9
-    assert roll.verdict == ("reproduced" if 9.0 / 1.5 <= roll.value <= 9.0 * 1.5 else "differs")
+    assert roll.value == pytest.approx(scan[0, 1], rel=1e-12, abs=1e-15)
+    assert roll.verdict == "differs"
+    # The envelope is the largest peak over the offset scan: a chosen track, so no verdict.
+    env = rows[envelope]
+    assert env.value == pytest.approx(scan[:, 1].max(), rel=1e-12)
+    assert env.verdict == "qualitative"
     elev = rows["Microburst encounter: peak elevator authority [%]"]
     assert elev.value == pytest.approx(scan[0, 2], rel=1e-12)
     assert elev.verdict == ("reproduced" if 21.0 / 1.5 <= elev.value <= 21.0 * 1.5 else "differs")
@@ -215,3 +223,38 @@ def test_same_inputs_give_the_same_numbers(report):
     assert [c.value for c in again.comparisons] == [c.value for c in first.comparisons]
     for a, b in zip(again.series, first.series, strict=True):
         np.testing.assert_array_equal(a.rows, b.rows)
+
+
+def test_the_reports_own_text_cites_only_files_of_the_installed_package(report):
+    # Issue 12, item 8: outputs cited docs/theory.md, which the installed package does not
+    # hold. Every file path in the studies' text, captions and comparison rows must exist in
+    # the installed packages (or be a file of the report itself).
+    import re
+    from importlib import resources
+
+    out, result, page = report
+    texts = []
+    for s in result.studies:
+        texts += [s.text, *(f.caption for f in s.figures)]
+        texts += [c.reason for c in s.comparisons] + [c.ours for c in s.comparisons]
+    written = {p.name for p in out.iterdir()}
+    for text in texts:
+        for path in re.findall(r"[\w./-]+\.(?:md|py|toml|avl|json|csv|png)\b", text):
+            if path in written:
+                continue
+            package, _, rest = path.partition("/")
+            assert package in ("aero", "lateral", "studies") and rest, path
+            assert resources.files(package).joinpath(rest).is_file(), path
+
+
+def test_fin_section_draws_no_figure_twice(report):
+    # Issue 12, item 9: the fin section repeated the path and air-data figures of the main
+    # section (they depend on the field and the path only) and reused their captions.
+    out, result, page = report
+    figs = [f for s in result.studies for f in s.figures]
+    stems = [f.stem for f in figs]
+    assert "fin_fig4_path" not in stems and "fin_air_data" not in stems
+    captions = [f.caption for f in figs]
+    assert len(set(captions)) == len(captions)
+    pngs = [(out / f"{s}.png").read_bytes() for s in stems]
+    assert len(set(pngs)) == len(pngs)
