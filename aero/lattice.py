@@ -53,6 +53,7 @@ Dover, 1959, Sec. 6.4 (NACA 4-digit mean line).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -253,6 +254,12 @@ class Lattice:
                 raise GeometryError("a mirror_plane needs a mirror image for every panel")
             object.__setattr__(self, "mirror_plane", float(self.mirror_plane))
 
+    @functools.cached_property
+    def strip_layout(self) -> StripLayout | None:
+        """The panels grouped by flat strip (see :class:`StripLayout`), or None if this
+        lattice is not laid out strip by strip (the solver then uses the general kernel)."""
+        return StripLayout.of(self)
+
     @property
     def n_panels(self) -> int:
         """Number of panels (horseshoes)."""
@@ -328,6 +335,69 @@ class Lattice:
                     v = c * v + s * np.cross(h, v) + (1.0 - c) * h * np.sum(h * v, axis=1)[:, None]
             out[k] = v
         return out
+
+
+@dataclass(frozen=True)
+class StripLayout:
+    """Panels of a lattice grouped by flat strip, for the strip-structured kernel.
+
+    Valid when the panels of every strip are consecutive (strip by strip in strip order)
+    and, within a strip, all control points share one (y, z), all bound midpoints another
+    and all bound-segment ends lie on the strip's two edges at one (y, z) each (exactly, as
+    :func:`build_lattice` lays out flat strips with edges along x).
+
+    Attributes
+    ----------
+    first, count : (n_strips,) int arrays
+        First panel and number of panels of each strip.
+    blocks : tuple of (int, int)
+        Runs [start, stop) of consecutive strips with the same panel count.
+    cp_yz, mid_yz, a_yz, b_yz : (n_strips, 2) arrays [m]
+        Body y, z of the control points, bound midpoints and the two edges of each strip.
+    """
+
+    first: np.ndarray
+    count: np.ndarray
+    blocks: tuple[tuple[int, int], ...]
+    cp_yz: np.ndarray
+    mid_yz: np.ndarray
+    a_yz: np.ndarray
+    b_yz: np.ndarray
+
+    @staticmethod
+    def of(lattice: Lattice) -> StripLayout | None:
+        """The layout of ``lattice``, or None if it is not strip-structured."""
+        si = lattice.strip_index
+        ns = lattice.n_strips
+        if np.any(np.diff(si) < 0) or si[0] != 0 or si[-1] != ns - 1:
+            return None
+        count = np.bincount(si, minlength=ns)
+        if np.any(count == 0):
+            return None
+        first = np.concatenate(([0], np.cumsum(count)[:-1]))
+        yz = {}
+        for name, pts in (
+            ("cp", lattice.control_points),
+            ("mid", lattice.bound_midpoints),
+            ("a", lattice.bound_a),
+            ("b", lattice.bound_b),
+        ):
+            per_strip = pts[first, 1:]
+            if not np.array_equal(pts[:, 1:], per_strip[si]):
+                return None
+            yz[name] = per_strip
+        change = np.nonzero(np.diff(count))[0] + 1
+        edges = np.concatenate(([0], change, [ns]))
+        blocks = tuple((int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True))
+        return StripLayout(
+            first=first,
+            count=count,
+            blocks=blocks,
+            cp_yz=yz["cp"],
+            mid_yz=yz["mid"],
+            a_yz=yz["a"],
+            b_yz=yz["b"],
+        )
 
 
 def _surface_nodes(surface: Surface, n_span, space_override) -> list[np.ndarray]:
@@ -462,12 +532,14 @@ def build_lattice(
     }
     strips = {k: [] for k in ("centre", "chord", "width", "n0", "span")}
     pairs = []  # (first panel of a strip, first panel of its mirror image, panels per strip)
+    count = [0]  # panels added so far
 
     def add(corners, a, b, cp, normal, hinge, gain, surf, s_center, chord, width, n0, span):
         """Append one strip's panels (geometry axes) to the accumulators."""
         strip_id = len(strips["chord"])
         m = a.shape[0]
-        start = sum(x.shape[0] for x in panels["a"])
+        start = count[0]
+        count[0] += m
         panels["corners"].append(corners)
         panels["a"].append(a)
         panels["b"].append(b)

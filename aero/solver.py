@@ -51,16 +51,20 @@ perturbation is exact from the linear solve:
     dF_k = rho [dGamma_k (V_0k x l_k) + Gamma_0k ((dV_rel(m_k) + sum_j dGamma_j w'_kj) x l_k)].
 
 A control changes the normals (dn = gain * hinge x n), hence A; its circulation derivative
-is dGamma = A^-1 (-dn . (V_rel + v_ind)(cp)), the induced part using the rows of w_ij on the
-flap. All right-hand sides use one LU factorisation of A, in two triangular-solve calls
-(the control right-hand sides need the circulations of the three uniform onsets).
+is dGamma = A^-1 (-dn . (V_rel + v_ind)(cp)), the induced part from the velocities of the
+uniform-onset circulations at the flap control points. All right-hand sides use one LU
+factorisation of A.
 
 Cost and memory
 ---------------
-The kernel is evaluated twice (control points, then bound midpoints), chunk by chunk (see
-:mod:`aero.vortex`), and only at half the points for a mirror-symmetric lattice. Memory is
-one n x n matrix (A, factored in place) plus, per control, the rows of the kernel on its
-flap; ``benchmarks/bench_lattice.py`` times the stages against a bare LU.
+:func:`linearise` factors A once per (lattice, Mach, control state) and keeps the unit
+solutions (:class:`LinearisedLattice`, cached by content): any alpha, beta, rate,
+gradient or uniform wind of that state is then a linear combination, without A. The
+kernel (:mod:`aero.influence`) runs once per target set: the control points (A), the flap
+control points (control right-hand sides) and the bound midpoints (forces), chunk by chunk
+and at half the points for a mirror-symmetric lattice. Memory is one n x n matrix (A,
+factored in place) plus O(n) arrays; ``benchmarks/bench_lattice.py`` times the stages
+against a bare LU + solve, and docs/performance.md gives the scaling.
 
 References
 ----------
@@ -71,6 +75,9 @@ M. Drela and H. Youngren, *AVL 3.36 User Primer*, MIT, 2017.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
+import hashlib
 import math
 import warnings
 from collections.abc import Mapping
@@ -83,8 +90,8 @@ from aero.checks import finite_number
 from aero.coefficients import ROWS, AeroCoefficients, Reference
 from aero.errors import FlowConditionError
 from aero.geometry import Aircraft
+from aero.influence import control_rows, induced_velocities, influence_matrix
 from aero.lattice import Lattice, build_lattice
-from aero.vortex import CHUNK_BYTES, horseshoe_components, row_chunks
 
 #: Angle-of-attack range [deg] outside which a FlowConditionWarning is issued (linear theory).
 ALPHA_LINEAR_RANGE_DEG = (-5.0, 15.0)
@@ -149,167 +156,6 @@ def _unit_onsets(points: np.ndarray) -> np.ndarray:
     for i in range(3):
         for j in range(3):
             out[:, 6 + 3 * i + j, i] = points[:, j]
-    return out
-
-
-def _beta_pg(mach: float) -> float:
-    return math.sqrt(1.0 - mach * mach)
-
-
-_MIRROR = np.array([1.0, -1.0, 1.0])
-
-
-def _target_chunks(lattice: Lattice, symmetric: bool, max_bytes: int):
-    """Chunks of target indices evaluated directly, with their mirror images (or None).
-
-    With ``symmetric`` (and a mirror-symmetric lattice) only one panel of every mirror pair
-    is a direct target: horseshoe k' (the mirror image of k, a -> b reversed) induces at the
-    mirror image P' of P the mirror image of what k induces at P, w(P', k') = M w(P, k),
-    M = diag(1, -1, 1), so the rows of the mirror targets are M times permuted rows.
-    """
-    n = lattice.n_panels
-    use = symmetric and lattice.mirror_plane is not None
-    mi = lattice.mirror_index
-    primary = np.nonzero(mi > np.arange(n))[0] if use else np.arange(n)
-    for sl in row_chunks(primary.size, n, max_bytes):
-        idx = primary[sl]
-        yield idx, (mi[idx] if use else None)
-
-
-def _normal_rows(vec: np.ndarray, wx, wy, wz) -> np.ndarray:
-    """vec[r] . w[r, :] for (m, 3) vectors and three (m, n) velocity components."""
-    out = wx * vec[:, 0:1]
-    out += wy * vec[:, 1:2]
-    out += wz * vec[:, 2:3]
-    return out
-
-
-def influence_matrix(
-    lattice: Lattice,
-    normals: np.ndarray,
-    *,
-    mach: float = 0.0,
-    flap_rows: tuple[tuple[np.ndarray, np.ndarray], ...] = (),
-    symmetric: bool = True,
-    max_bytes: int = CHUNK_BYTES,
-) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-    """Normal-wash influence matrix A_ij = n_i . w_ij at the control points.
-
-    Parameters
-    ----------
-    lattice : Lattice
-    normals : (n, 3) array
-        Unit normals at the control points (deflected or not).
-    mach : float
-        Prandtl-Glauert Mach number.
-    flap_rows : tuple of (rows, vectors)
-        For each pair, ``rows`` (m,) int and ``vectors`` (m, 3): also return
-        B[r, j] = vectors[r] . w_{rows[r], j} (used for control derivatives).
-    symmetric : bool
-        Use the mirror symmetry of the lattice (if it has one, ``Lattice.mirror_plane``)
-        to evaluate the Biot-Savart kernel at half the control points. Any normals are
-        allowed (deflected controls break the symmetry of A, not that of the kernel).
-    max_bytes : int
-        Size of one (rows, n) temporary of the chunked evaluation.
-
-    Returns
-    -------
-    A : (n, n) array [1/m]
-    B : tuple of (m, n) arrays [1/m], one per ``flap_rows`` entry
-    """
-    cp = lattice.control_points
-    a, b = lattice.bound_a, lattice.bound_b
-    n = lattice.n_panels
-    mi = lattice.mirror_index
-    beta_pg = _beta_pg(mach)
-    A = np.empty((n, n))
-    B = tuple(np.empty((rows.size, n)) for rows, _ in flap_rows)
-    where = []
-    for rows, _ in flap_rows:
-        pos = np.full(n, -1)
-        pos[rows] = np.arange(rows.size)
-        where.append(pos)
-    for idx, midx in _target_chunks(lattice, symmetric, max_bytes):
-        w = horseshoe_components(cp[idx], a, b, core=lattice.core, beta_pg=beta_pg)
-        A[idx] = _normal_rows(normals[idx], *w)
-        if midx is not None:
-            A[midx] = _normal_rows(normals[midx] * _MIRROR, *w)[:, mi]
-        for (_, vec), out, pos in zip(flap_rows, B, where, strict=True):
-            loc = np.nonzero(pos[idx] >= 0)[0]
-            if loc.size:
-                r = pos[idx[loc]]
-                out[r] = _normal_rows(vec[r], *(c[loc] for c in w))
-            if midx is None:
-                continue
-            loc = np.nonzero(pos[midx] >= 0)[0]
-            if loc.size:
-                r = pos[midx[loc]]
-                out[r] = _normal_rows(vec[r] * _MIRROR, *(c[loc] for c in w))[:, mi]
-    return A, B
-
-
-def control_rows(
-    lattice: Lattice, deflections: np.ndarray | None = None
-) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
-    """Per control: (indices of the panels it deflects, their dn/d(control) (m, 3) [1/rad]
-    at ``deflections`` (n_controls,) [rad], zero if None), the ``flap_rows`` argument of
-    :func:`influence_matrix`."""
-    if deflections is None:
-        dn = lattice.normal_derivatives
-    else:
-        dn = lattice.deflected_normal_derivatives(deflections)
-    out = []
-    for k in range(lattice.n_controls):
-        rows = np.nonzero(lattice.control_gains[k])[0]
-        out.append((rows, dn[k, rows]))
-    return tuple(out)
-
-
-def midpoint_velocities(
-    lattice: Lattice,
-    gammas: np.ndarray,
-    *,
-    mach: float = 0.0,
-    symmetric: bool = True,
-    max_bytes: int = CHUNK_BYTES,
-) -> np.ndarray:
-    """Induced velocities at the bound midpoints for circulation columns ``gammas``.
-
-    Parameters
-    ----------
-    lattice : Lattice
-    gammas : (n, K) array [m^2/s]
-    mach : float
-    symmetric : bool
-        Use the lattice's mirror symmetry (see :func:`influence_matrix`).
-
-    Returns
-    -------
-    (n, K, 3) array [m/s]
-        Velocity at each midpoint (own bound segment excluded), per column, computed chunk
-        by chunk as three matrix products (never holding an (n, n, 3) array).
-    """
-    mid = lattice.bound_midpoints
-    n = lattice.n_panels
-    g = np.asarray(gammas, dtype=np.float64).reshape(n, -1)
-    g_mirror = g[lattice.mirror_index] if lattice.mirror_plane is not None else None
-    out = np.empty((n, g.shape[1], 3))
-    beta_pg = _beta_pg(mach)
-    for idx, midx in _target_chunks(lattice, symmetric, max_bytes):
-        w = horseshoe_components(
-            mid[idx],
-            lattice.bound_a,
-            lattice.bound_b,
-            core=lattice.core,
-            beta_pg=beta_pg,
-            skip_bound=idx,
-        )
-        for c in range(3):
-            out[idx, :, c] = w[c] @ g
-        if midx is not None:
-            # the mirror of the own bound is the mirror target's own bound: skipped as well
-            for c in range(3):
-                out[midx, :, c] = _MIRROR[c] * (w[c] @ g_mirror)
     return out
 
 
@@ -514,9 +360,35 @@ def solve(
     """
     mach = lattice.mach if mach is None else mach
     alpha, beta, mach, U = _check_condition(alpha, beta, mach, U)
+    rho = _check_rho(rho)
+    omega, G, w0 = _check_rates_wind(p, q, r, G_b, wind_b)
+    defl = _deflection_vector(lattice, deflections)
+    _warn_alpha(alpha)
+    if G_b is not None:
+        _warn_shear(lattice, G, U)
+
+    def onset(points):
+        return -U * _u_hat(alpha, beta) + w0 + points @ G.T - np.cross(omega, points)
+
+    normals = lattice.deflected_normals(defl)
+    A = influence_matrix(lattice, normals, mach=mach)
+    rhs = -np.sum(normals * onset(lattice.control_points), axis=1)
+    gamma = scipy.linalg.solve(A, rhs, overwrite_a=True)
+    del A
+    mid = lattice.bound_midpoints
+    V = onset(mid) + induced_velocities(lattice, gamma[:, None], mach=mach)[:, 0, :]
+    forces = rho * gamma[:, None] * np.cross(V, lattice.bound_vectors)
+    return _solution(lattice, alpha, beta, mach, U, rho, gamma, forces, mid)
+
+
+def _check_rho(rho) -> float:
     rho = _finite(rho, "density rho", "kg/m^3")
     if rho <= 0.0:
         raise FlowConditionError(f"density rho must be > 0 kg/m^3, got {rho} kg/m^3")
+    return rho
+
+
+def _check_rates_wind(p, q, r, G_b, wind_b):
     omega = np.array([_finite(v, name, "rad/s") for v, name in ((p, "p"), (q, "q"), (r, "r"))])
     G = np.zeros((3, 3)) if G_b is None else np.array(G_b, dtype=np.float64)
     if G.shape != (3, 3) or not np.all(np.isfinite(G)):
@@ -524,29 +396,22 @@ def solve(
     w0 = np.zeros(3) if wind_b is None else np.array(wind_b, dtype=np.float64).reshape(-1)
     if w0.shape != (3,) or not np.all(np.isfinite(w0)):
         raise FlowConditionError(f"wind_b must be a finite 3-vector in m/s, got {w0.tolist()}")
-    defl = _deflection_vector(lattice, deflections)
-    _warn_alpha(alpha)
-    if G_b is not None:
-        r_max = float(np.max(np.linalg.norm(lattice.corners.reshape(-1, 3), axis=1)))
-        ratio = float(np.linalg.norm(G, 2)) * r_max / U
-        if ratio > SHEAR_VELOCITY_LIMIT:
-            warnings.warn(
-                f"shear velocity |G_b| r_max / U = {ratio:.3g} exceeds {SHEAR_VELOCITY_LIMIT}:"
-                " the theory assumes small shear velocities",
-                FlowConditionWarning,
-                stacklevel=2,
-            )
+    return omega, G, w0
 
-    def onset(points):
-        return -U * _u_hat(alpha, beta) + w0 + points @ G.T - np.cross(omega, points)
 
-    normals = lattice.deflected_normals(defl)
-    A, _ = influence_matrix(lattice, normals, mach=mach)
-    rhs = -np.sum(normals * onset(lattice.control_points), axis=1)
-    gamma = scipy.linalg.solve(A, rhs)
-    mid = lattice.bound_midpoints
-    V = onset(mid) + midpoint_velocities(lattice, gamma[:, None], mach=mach)[:, 0, :]
-    forces = rho * gamma[:, None] * np.cross(V, lattice.bound_vectors)
+def _warn_shear(lattice: Lattice, G: np.ndarray, U: float) -> None:
+    r_max = float(np.max(np.linalg.norm(lattice.corners.reshape(-1, 3), axis=1)))
+    ratio = float(np.linalg.norm(G, 2)) * r_max / U
+    if ratio > SHEAR_VELOCITY_LIMIT:
+        warnings.warn(
+            f"shear velocity |G_b| r_max / U = {ratio:.3g} exceeds {SHEAR_VELOCITY_LIMIT}:"
+            " the theory assumes small shear velocities",
+            FlowConditionWarning,
+            stacklevel=3,
+        )
+
+
+def _solution(lattice, alpha, beta, mach, U, rho, gamma, forces, mid) -> LatticeSolution:
     F = forces.sum(axis=0)
     moment = np.cross(mid, forces).sum(axis=0)
     qdyn = 0.5 * rho * U * U
@@ -568,43 +433,245 @@ def solve(
     )
 
 
+def _lattice_digest(lattice: Lattice) -> str:
+    """Content hash of every field of ``lattice`` (arrays by their bytes)."""
+    h = hashlib.blake2b(digest_size=20)
+    for f in dataclasses.fields(lattice):
+        value = getattr(lattice, f.name)
+        h.update(f.name.encode())
+        if isinstance(value, np.ndarray):
+            h.update(str((value.dtype, value.shape)).encode())
+            h.update(np.ascontiguousarray(value).tobytes())
+        elif isinstance(value, Reference):
+            h.update(repr((value.S, value.b, value.c, value.r_ref.tolist())).encode())
+        else:
+            h.update(repr(value).encode())
+    return h.hexdigest()
+
+
+class _LatticeKey:
+    """A lattice as an immutable cache key: equal when the contents are equal. ``workers``
+    (threads of a computation, not a property of the result) takes no part in equality."""
+
+    __slots__ = ("lattice", "digest", "workers")
+
+    def __init__(self, lattice: Lattice, workers: int | None = None):
+        self.lattice = lattice
+        self.digest = _lattice_digest(lattice)
+        self.workers = workers
+
+    def __hash__(self) -> int:
+        return hash(self.digest)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _LatticeKey) and other.digest == self.digest
+
+
 @dataclass(frozen=True)
-class _LinearLattice:
-    """Unit circulations and midpoint velocities of every right-hand side (U = rho = 1)."""
+class LinearisedLattice:
+    """Everything of a lattice that needs its influence matrix, from one factorisation.
+
+    Built by :func:`linearise`. At one Mach number and one control state, the circulations
+    (and induced velocities at the bound midpoints) of the unit right-hand sides: the three
+    uniform onsets (any alpha, beta, uniform wind), the three rotations, the nine gradient
+    components and, per control, the derivative for each uniform onset. Any flow condition
+    of that state is a linear combination of them (:meth:`solve`), and so are all the
+    derivatives (:meth:`coefficients`); nothing here needs the n x n matrix again.
+
+    Attributes
+    ----------
+    lattice : Lattice
+    mach : float
+    deflections : (n_controls,) array [rad]
+        The control state (order of ``lattice.control_names``).
+    gamma : (n, 15) array [m]
+        Circulations per unit onset (U = 1): e_x, e_y, e_z, rotations e_x, e_y, e_z,
+        gradients G[i, j] row-major.
+    gamma_ctl : (n, n_controls, 3) array [m/rad]
+        d(gamma)/d(control) for each uniform onset.
+    v_mid : (n, 15, 3) array [-]
+        Induced velocity at the bound midpoints (own bound segment excluded) per column.
+    v_mid_ctl : (n, n_controls, 3, 3) array [1/rad]
+    onset_mid : (n, 15, 3) array
+        The unit onsets themselves at the bound midpoints.
+    """
 
     lattice: Lattice
-    gamma: np.ndarray  # (n, 15): uniform onsets, rotations, gradients
-    gamma_ctl: np.ndarray  # (n, n_controls, 3): control derivative per uniform onset
-    v_mid: np.ndarray  # (n, 15, 3)
-    v_mid_ctl: np.ndarray  # (n, n_controls, 3, 3)
-    onset_mid: np.ndarray  # (n, 15, 3)
+    mach: float
+    deflections: np.ndarray
+    gamma: np.ndarray
+    gamma_ctl: np.ndarray
+    v_mid: np.ndarray
+    v_mid_ctl: np.ndarray
+    onset_mid: np.ndarray
+
+    def __post_init__(self):
+        for name in ("deflections", "gamma", "gamma_ctl", "v_mid", "v_mid_ctl", "onset_mid"):
+            arr = np.asarray(getattr(self, name), dtype=np.float64)
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+
+    def solve(
+        self,
+        *,
+        alpha: float,
+        beta: float = 0.0,
+        p: float = 0.0,
+        q: float = 0.0,
+        r: float = 0.0,
+        G_b=None,
+        wind_b=None,
+        U: float = 1.0,
+        rho: float = 1.0,
+    ) -> LatticeSolution:
+        """The solution at one flow condition of this control state, by superposition.
+
+        Parameters and result as :func:`solve` (without ``deflections`` and ``mach``, which
+        are this object's); equal to it to round-off, without a new factorisation.
+        """
+        lat = self.lattice
+        alpha, beta, _, U = _check_condition(alpha, beta, self.mach, U)
+        rho = _check_rho(rho)
+        omega, G, w0 = _check_rates_wind(p, q, r, G_b, wind_b)
+        _warn_alpha(alpha)
+        if G_b is not None:
+            _warn_shear(lat, G, U)
+        coeff = np.concatenate((-U * _u_hat(alpha, beta) + w0, omega, G.reshape(9)))
+        gamma = self.gamma @ coeff
+        mid = lat.bound_midpoints
+        V = np.einsum("nkc,k->nc", self.onset_mid + self.v_mid, coeff)
+        forces = rho * gamma[:, None] * np.cross(V, lat.bound_vectors)
+        return _solution(lat, alpha, beta, self.mach, U, rho, gamma, forces, mid)
+
+    def coefficients(
+        self,
+        *,
+        alpha: float,
+        beta: float = 0.0,
+        alpha_fit_deg: tuple[float, float] = (0.0, 10.0),
+    ) -> AeroCoefficients:
+        """The coefficients of :func:`compute_coefficients` at this Mach and control state."""
+        alpha, beta, _, _ = _check_condition(alpha, beta, self.mach, 1.0)
+        lo, hi = _check_fit_range(alpha_fit_deg)
+        _warn_alpha(alpha)
+        _warn_alpha(math.radians(lo), "alpha_fit_deg low end")
+        _warn_alpha(math.radians(hi), "alpha_fit_deg high end")
+        return _coefficients(self, alpha, beta, lo, hi)
+
+    @functools.cached_property
+    def bilinear(self) -> _Bilinear:
+        """The panel sums of every force and moment derivative (computed once)."""
+        return _Bilinear.of(self)
 
 
-def _linearise(lattice: Lattice, mach: float, deflections: np.ndarray) -> _LinearLattice:
+#: How many linearised lattices :func:`linearise` keeps (least recently used dropped).
+LINEARISE_CACHE_SIZE = 8
+
+
+@functools.lru_cache(maxsize=LINEARISE_CACHE_SIZE)
+def _linearise_cached(key: _LatticeKey, mach: float, deflections: tuple[float, ...]):
+    return _linearise(key.lattice, mach, np.array(deflections, dtype=np.float64), key.workers)
+
+
+def linearise(
+    lattice: Lattice,
+    *,
+    mach: float | None = None,
+    deflections: Mapping[str, float] | None = None,
+    cache: bool = True,
+    workers: int | None = None,
+) -> LinearisedLattice:
+    """Factor the influence matrix of ``lattice`` once and solve every unit right-hand side.
+
+    Parameters
+    ----------
+    lattice : Lattice
+    mach : float or None
+        Prandtl-Glauert Mach number (None: the lattice's).
+    deflections : mapping {control name: rad} or None
+        The control state (None: all zero).
+    cache : bool
+        Keep the result for later calls with an equal lattice (compared by content, so a
+        lattice built again from the same aircraft and overrides is found), Mach and
+        control state; the last LINEARISE_CACHE_SIZE are kept. The cache holds no n x n
+        array (about 140 n floats each).
+    workers : int or None
+        Threads of the kernel passes (see :func:`aero.influence.influence_matrix`); with
+        ``cache`` only the first computation uses it. The results do not depend on it.
+
+    Returns
+    -------
+    LinearisedLattice
+
+    Raises
+    ------
+    FlowConditionError
+        mach outside [0, 1), an unknown control or a non-finite deflection.
+
+    Examples
+    --------
+    >>> from aero.geometry import Aircraft, Section, Surface
+    >>> from aero.lattice import build_lattice
+    >>> wing = Surface(name="wing", n_chord=2, n_span=8, y_duplicate=0.0,
+    ...                sections=(Section([0, 0, 0], 1.0), Section([0, 4, 0], 1.0)))
+    >>> lat = build_lattice(Aircraft("w", (wing,), S_ref=8.0, c_ref=1.0, b_ref=8.0))
+    >>> lin = linearise(lat)
+    >>> a = lin.coefficients(alpha=0.05).alpha_beta[0, 0]   # C_L_alpha
+    >>> s = lin.solve(alpha=0.05)                           # no new factorisation
+    >>> bool(abs(s.coefficient("C_L") - solve(lat, alpha=0.05).coefficient("C_L")) < 1e-12)
+    True
+    """
+    mach = lattice.mach if mach is None else mach
+    _, _, mach, _ = _check_condition(0.0, 0.0, mach, 1.0)
+    defl = _deflection_vector(lattice, deflections)
+    if not cache:
+        return _linearise(lattice, mach, defl, workers)
+    # -0.0 and 0.0 are one state
+    key = _LatticeKey(lattice, workers)
+    return _linearise_cached(key, mach, tuple(float(d) + 0.0 for d in defl))
+
+
+def _linearise(
+    lattice: Lattice, mach: float, deflections: np.ndarray, workers: int | None = None
+) -> LinearisedLattice:
     """Unit solutions of ``lattice`` at control variables ``deflections`` (n_controls,) [rad]:
     the normals and their control derivatives are those of the deflected state."""
     n = lattice.n_panels
     nc = lattice.n_controls
     normals = lattice.deflected_normals(deflections)
     flap = control_rows(lattice, deflections)
-    A, B = influence_matrix(lattice, normals, mach=mach, flap_rows=flap)
+    A = influence_matrix(lattice, normals, mach=mach, workers=workers)
     # A is C-contiguous: its transpose is Fortran-ordered, so LAPACK factors it in place
     # (no n x n copy); A x = b is then solved as (A^T)^T x = b (trans=1).
     lu = scipy.linalg.lu_factor(A.T, overwrite_a=True, check_finite=False)
     del A
     rhs = -np.einsum("nkc,nc->nk", _unit_onsets(lattice.control_points), normals)
     gamma = scipy.linalg.lu_solve(lu, rhs, trans=1, check_finite=False)
+    # control right-hand sides -dn . (e_u + v_ind(Gamma_u)) at the flap control points, for
+    # each uniform onset u: the induced velocities there from one more (partial) kernel pass
     rhs_ctl = np.zeros((n, nc, 3))
-    for k, ((rows, vec), b_k) in enumerate(zip(flap, B, strict=True)):
-        # -dn . (e_u + v_ind(Gamma_u)) for each uniform onset u
-        rhs_ctl[rows, k, :] = -vec - b_k @ gamma[:, :_N_UNIFORM]
+    on_flap = np.unique(np.concatenate([rows for rows, _ in flap])) if nc else np.zeros(0, int)
+    if on_flap.size:
+        v_cp = induced_velocities(
+            lattice,
+            gamma[:, :_N_UNIFORM],
+            at="control_points",
+            rows=on_flap,
+            mach=mach,
+            workers=workers,
+        )
+        pos = np.searchsorted(on_flap, np.arange(n))
+        for k, (rows, vec) in enumerate(flap):
+            rhs_ctl[rows, k, :] = -vec - np.einsum("rc,ruc->ru", vec, v_cp[pos[rows]])
     gamma_ctl = scipy.linalg.lu_solve(lu, rhs_ctl.reshape(n, 3 * nc), trans=1, check_finite=False)
+    del lu
     gamma_ctl = gamma_ctl.reshape(n, nc, 3)
-    v_all = midpoint_velocities(
-        lattice, np.concatenate((gamma, gamma_ctl.reshape(n, 3 * nc)), axis=1), mach=mach
-    )
-    return _LinearLattice(
+    g_all = np.concatenate((gamma, gamma_ctl.reshape(n, 3 * nc)), axis=1)
+    v_all = induced_velocities(lattice, g_all, mach=mach, workers=workers)
+    return LinearisedLattice(
         lattice=lattice,
+        mach=mach,
+        deflections=deflections,
         gamma=gamma,
         gamma_ctl=gamma_ctl,
         v_mid=v_all[:, :_N_BASE],
@@ -623,36 +690,73 @@ class _Derivatives:
     d_moment: np.ndarray
 
 
-def _derivatives(lin: _LinearLattice, alpha: float, beta: float, *, full: bool) -> _Derivatives:
-    lat = lin.lattice
+@dataclass(frozen=True)
+class _Bilinear:
+    """Force and moment (U = rho = 1) as bilinear forms in the unit onset w0 = -u_hat.
+
+    With Gamma = Gamma_u w0_u and V x l = X_u w0_u per panel (X_u = (e_u + v_u) x l), the
+    force sum_n Gamma_n (V_n x l_n) is w0_u w0_v F2[u, v]; a parameter column p (rates,
+    gradients) adds Gamma_p (V x l) + Gamma (dV_p x l), linear in w0 (FP[p, u]); a control
+    adds terms bilinear in w0 (FC[k, u, v]). Moments: the same with each panel's force
+    crossed with its midpoint. All sums over panels are done once, here.
+    """
+
+    F2: np.ndarray  # (3, 3, 3)
+    M2: np.ndarray
+    FP: np.ndarray  # (12, 3, 3)
+    MP: np.ndarray
+    FC: np.ndarray  # (n_controls, 3, 3, 3)
+    MC: np.ndarray
+
+    @staticmethod
+    def of(lin: LinearisedLattice) -> _Bilinear:
+        lat = lin.lattice
+        ell = lat.bound_vectors
+        mid = lat.bound_midpoints
+        gu = lin.gamma[:, :_N_UNIFORM]
+        x_u = np.cross(np.eye(3)[None] + lin.v_mid[:, :_N_UNIFORM], ell[:, None, :])
+        dg = lin.gamma[:, _N_UNIFORM:_N_BASE]
+        dvxl = np.cross(lin.onset_mid[:, 3:_N_BASE] + lin.v_mid[:, 3:_N_BASE], ell[:, None, :])
+        vcxl = np.cross(lin.v_mid_ctl, ell[:, None, None, :])
+        out = {}
+        for tag, xu, dv, vc in (
+            ("F", x_u, dvxl, vcxl),
+            (
+                "M",
+                np.cross(mid[:, None, :], x_u),
+                np.cross(mid[:, None, :], dvxl),
+                np.cross(mid[:, None, None, :], vcxl),
+            ),
+        ):
+            out[tag + "2"] = np.einsum("nu,nvc->uvc", gu, xu)
+            out[tag + "P"] = np.einsum("np,nuc->puc", dg, xu) + np.einsum("nu,npc->puc", gu, dv)
+            out[tag + "C"] = np.einsum("nku,nvc->kuvc", lin.gamma_ctl, xu) + np.einsum(
+                "nv,nkuc->kuvc", gu, vc
+            )
+        return _Bilinear(**out)
+
+
+def _derivatives(lin: LinearisedLattice, alpha: float, beta: float, *, full: bool) -> _Derivatives:
+    bl = lin.bilinear
     ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
     w0 = -np.array([ca * cb, sb, sa * cb])
-    gu = lin.gamma[:, :_N_UNIFORM]
-    vu = lin.v_mid[:, :_N_UNIFORM]
-    gamma0 = gu @ w0
-    v0 = w0 + np.einsum("nkc,k->nc", vu, w0)
-    ell = lat.bound_vectors
-    mid = lat.bound_midpoints
-    v0_x_l = np.cross(v0, ell)
-    forces0 = gamma0[:, None] * v0_x_l
-    d_gamma = [lin.gamma[:, 3:_N_BASE]]
-    d_vel = [lin.onset_mid[:, 3:_N_BASE] + lin.v_mid[:, 3:_N_BASE]]
+    F = np.einsum("u,v,uvc->c", w0, w0, bl.F2)
+    moment = np.einsum("u,v,uvc->c", w0, w0, bl.M2)
+    d_force = [np.einsum("u,puc->pc", w0, bl.FP)]
+    d_moment = [np.einsum("u,puc->pc", w0, bl.MP)]
     if full:
         dw = np.array([[sa * cb, 0.0, -ca * cb], [ca * sb, -cb, sa * sb]])  # -U du_hat/d(a, b)
-        d_gamma.insert(0, gu @ dw.T)
-        d_vel.insert(0, dw[None, :, :] + np.einsum("nkc,pk->npc", vu, dw))
-        d_gamma.append(np.einsum("nku,u->nk", lin.gamma_ctl, w0))
-        d_vel.append(np.einsum("nkuc,u->nkc", lin.v_mid_ctl, w0))
-    d_g = np.concatenate(d_gamma, axis=1)
-    d_v = np.concatenate(d_vel, axis=1)
-    dforces = d_g[:, :, None] * v0_x_l[:, None, :] + gamma0[:, None, None] * np.cross(
-        d_v, ell[:, None, :]
-    )
+        sym_f = bl.F2 + bl.F2.transpose(1, 0, 2)
+        sym_m = bl.M2 + bl.M2.transpose(1, 0, 2)
+        d_force.insert(0, np.einsum("iu,v,uvc->ic", dw, w0, sym_f))
+        d_moment.insert(0, np.einsum("iu,v,uvc->ic", dw, w0, sym_m))
+        d_force.append(np.einsum("u,v,kuvc->kc", w0, w0, bl.FC))
+        d_moment.append(np.einsum("u,v,kuvc->kc", w0, w0, bl.MC))
     return _Derivatives(
-        F=forces0.sum(axis=0),
-        moment=np.cross(mid, forces0).sum(axis=0),
-        d_force=dforces.sum(axis=0),
-        d_moment=np.cross(mid[:, None, :], dforces).sum(axis=0),
+        F=F,
+        moment=moment,
+        d_force=np.concatenate(d_force, axis=0),
+        d_moment=np.concatenate(d_moment, axis=0),
     )
 
 
@@ -736,6 +840,13 @@ def compute_coefficients(
     """
     mach = aircraft.mach if mach is None else mach
     alpha, beta, mach, _ = _check_condition(alpha, beta, mach, 1.0)
+    _check_fit_range(alpha_fit_deg)
+    lattice = build_lattice(aircraft, n_chord=n_chord, n_span=n_span, spacing=spacing)
+    lin = linearise(lattice, mach=mach, deflections=deflections)
+    return lin.coefficients(alpha=alpha, beta=beta, alpha_fit_deg=alpha_fit_deg)
+
+
+def _check_fit_range(alpha_fit_deg) -> tuple[float, float]:
     try:
         lo, hi = (float(v) for v in alpha_fit_deg)
     except (TypeError, ValueError) as exc:
@@ -746,14 +857,13 @@ def compute_coefficients(
         raise FlowConditionError(
             f"alpha_fit_deg must be finite with low < high in deg, got ({lo}, {hi})"
         )
-    _warn_alpha(alpha)
-    _warn_alpha(math.radians(lo), "alpha_fit_deg low end")
-    _warn_alpha(math.radians(hi), "alpha_fit_deg high end")
+    return lo, hi
 
-    lattice = build_lattice(aircraft, n_chord=n_chord, n_span=n_span, spacing=spacing)
-    defl = _deflection_vector(lattice, deflections)
+
+def _coefficients(lin: LinearisedLattice, alpha, beta, lo, hi) -> AeroCoefficients:
+    """The coefficient set of ``lin`` at (alpha, beta), fit over lo..hi deg."""
+    lattice = lin.lattice
     ref = lattice.reference
-    lin = _linearise(lattice, mach, defl)
     der = _derivatives(lin, alpha, beta, full=True)
     q = 0.5
     totals = _coefficient_rows(der.F, der.moment, alpha, beta, ref, q)
@@ -784,7 +894,7 @@ def compute_coefficients(
     return AeroCoefficients(
         alpha=alpha,
         beta=beta,
-        mach=mach,
+        mach=lin.mach,
         reference=ref,
         shear=shear,
         C=C,
@@ -796,7 +906,7 @@ def compute_coefficients(
         control_names=lattice.control_names,
         totals=totals,
         n_panels=lattice.n_panels,
-        deflections=defl,
+        deflections=np.array(lin.deflections),
     )
 
 

@@ -340,3 +340,162 @@ def horseshoe_velocity(
         ty_a, tz_a = _trailing(px, p[:, 1:2], p[:, 2:3], a[:, 0] * inv_b, a[:, 1], a[:, 2], core)
         return np.stack((np.zeros_like(ty_b), ty_b - ty_a, tz_b - tz_a), axis=-1)
     return np.stack(horseshoe_components(p, a, b, core=core, beta_pg=beta_pg), axis=-1)
+
+
+class StripTerms:
+    """Horseshoe kernel of one block of flat strips at targets sharing (y, z) per strip.
+
+    A lattice of flat strips whose edges run along x (as :func:`aero.lattice.build_lattice`
+    lays them out) has, per strip, all control points at one (y, z), all bound midpoints at
+    another, and all bound-segment ends on the strip's two edges, each at one (y, z). Then
+    every y or z difference between a target and a horseshoe depends only on the pair of
+    strips, not on the chordwise positions, and the kernel of :func:`horseshoe_components`
+    is evaluated over (target strips, target chord, source strips, source chord) with the
+    strip-pair terms broadcast: about half the elementwise work and a third of the
+    divisions. The formulas are the same (regularised segment and legs along -x, Prandtl-
+    Glauert stretch), so the results agree with :func:`horseshoe_components` to round-off.
+
+    Parameters
+    ----------
+    tx : (T, m) array [m]
+        Target x (body axes), m targets per strip.
+    ty, tz : (T,) arrays [m]
+        Target y, z of each target strip.
+    ax, bx : (S, k) arrays [m]
+        x of the bound-segment ends of the k horseshoes of each source strip.
+    ay, az, by, bz : (S,) arrays [m]
+        y, z of the two edges of each source strip.
+    core : float [m], > 0
+    beta_pg : float, 0 < beta_pg <= 1
+    skip : (T * m,) int array or None
+        Per target (row-major over (T, m)), the column (over (S, k), row-major) of a
+        horseshoe whose bound segment is left out, -1 for none.
+
+    Notes
+    -----
+    With r1 = P - a, r2 = P - b (x stretched by 1/beta_pg), x1, x2 their x components,
+    t_i = X_i / |r_i| and f = r0 . (r1/|r1| - r2/|r2|) / (4 pi (|r1 x r2|^2 + core^2 |r0|^2)):
+
+        w_x = f c_x / beta_pg,  w_y = f c_y + z2 (1 - t2) / (4 pi s2) - z1 (1 - t1) / (4 pi s1),
+
+    and w_z likewise (c = r1 x r2, s_i = y_i^2 + z_i^2 + core^2, y_i, z_i the strip-pair
+    differences). c_x, s_i and the y, z parts of every dot product are strip-pair arrays.
+    """
+
+    def __init__(self, tx, ty, tz, ax, bx, ay, az, by, bz, *, core, beta_pg=1.0, skip=None):
+        inv_b = 1.0 / beta_pg
+        T, m = tx.shape
+        S, k = ax.shape
+        c2 = core * core
+        # Axes (T, m, k, S): the source strips last, so that every broadcast strip-pair
+        # term (T, 1, 1, S) still runs along a long contiguous inner loop.
+        ax = np.ascontiguousarray(ax.T)
+        bx = np.ascontiguousarray(bx.T)
+        r1y = (ty[:, None] - ay[None, :])[:, None, None, :]
+        r1z = (tz[:, None] - az[None, :])[:, None, None, :]
+        r2y = (ty[:, None] - by[None, :])[:, None, None, :]
+        r2z = (tz[:, None] - bz[None, :])[:, None, None, :]
+        r0x = ((bx - ax) * inv_b)[None, None]
+        r0y = by - ay
+        r0z = bz - az
+        s1 = r1y * r1y + r1z * r1z
+        s2 = r2y * r2y + r2z * r2z
+        px = (tx * inv_b)[:, :, None, None]
+        x1 = px - (ax * inv_b)[None, None]
+        x2 = px - (bx * inv_b)[None, None]
+        i1 = x1 * x1
+        i1 += s1
+        np.sqrt(i1, out=i1)
+        np.maximum(i1, _TINY, out=i1)
+        np.reciprocal(i1, out=i1)
+        i2 = x2 * x2
+        i2 += s2
+        np.sqrt(i2, out=i2)
+        np.maximum(i2, _TINY, out=i2)
+        np.reciprocal(i2, out=i2)
+        t1 = x1 * i1
+        t2 = x2 * i2
+        # bound segment: c = r1 x r2; c_x is a strip-pair term
+        cx = r1y * r2z - r1z * r2y
+        cy = r1z * x2
+        cy -= x1 * r2z
+        cz = x1 * r2y
+        cz -= r1y * x2
+        del x1, x2
+        den = cy * cy
+        den += cz * cz
+        den += cx * cx + c2 * (r0x * r0x + r0y * r0y + r0z * r0z)
+        f = t1 - t2
+        f *= r0x * _INV_4PI
+        i1 *= (r0y * r1y + r0z * r1z) * _INV_4PI
+        f += i1
+        i2 *= (r0y * r2y + r0z * r2z) * _INV_4PI
+        f -= i2
+        del i1, i2
+        f /= den
+        del den
+        if skip is not None:
+            flat = f.reshape(T * m, k * S)
+            rows = np.nonzero(skip >= 0)[0]
+            col = skip[rows]
+            flat[rows, (col % k) * S + col // k] = 0.0
+        # legs: factors (1 - t_i) / (4 pi s_i) per strip pair
+        self.g1 = _INV_4PI / (s1 + c2)
+        self.g2 = _INV_4PI / (s2 + c2)
+        self.shape = (T, m, k, S)
+        self.cx_b = cx * inv_b
+        self.r1y, self.r1z, self.r2y, self.r2z = r1y, r1z, r2y, r2z
+        self.t1, self.t2, self.f, self.cy, self.cz = t1, t2, f, cy, cz
+
+    def normal_wash(self, normals) -> np.ndarray:
+        """(T * m, S * k) array [1/m]: n_P . w for target unit normals ``normals`` (T, m, 3)."""
+        nx = normals[:, :, 0, None, None]
+        ny = normals[:, :, 1, None, None]
+        nz = normals[:, :, 2, None, None]  # (T, m, 1, 1)
+        out = ny * self.cy
+        tmp = nz * self.cz
+        out += tmp
+        out += nx * self.cx_b
+        out *= self.f
+        # legs: n . (0, z2, -y2) g2 (1 - t2) - n . (0, z1, -y1) g1 (1 - t1)
+        k1 = (nz * self.r1y - ny * self.r1z) * self.g1
+        k2 = (ny * self.r2z - nz * self.r2y) * self.g2
+        out += k1 + k2
+        np.multiply(k1, self.t1, out=tmp)
+        out -= tmp
+        np.multiply(k2, self.t2, out=tmp)
+        out -= tmp
+        T, m, k, S = self.shape
+        return out.transpose(0, 1, 3, 2).reshape(T * m, S * k)
+
+    def components(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(wx, wy, wz), three (T * m, k * S) arrays [1/m]: columns *chord-major* (source
+        panel (s, j) in column j * S + s), see :meth:`chord_major`."""
+        T, m, k, S = self.shape
+        wx = self.f * self.cx_b
+        # w_y = f c_y + z2 g2 (1 - t2) - z1 g1 (1 - t1)
+        q1 = self.r1z * self.g1
+        q2 = self.r2z * self.g2
+        wy = self.f * self.cy
+        wy += q2 - q1
+        tmp = q1 * self.t1
+        wy += tmp
+        np.multiply(q2, self.t2, out=tmp)
+        wy -= tmp
+        # w_z = f c_z - y2 g2 (1 - t2) + y1 g1 (1 - t1)
+        q1 = self.r1y * self.g1
+        q2 = self.r2y * self.g2
+        wz = self.f * self.cz
+        wz += q1 - q2
+        np.multiply(q1, self.t1, out=tmp)
+        wz -= tmp
+        np.multiply(q2, self.t2, out=tmp)
+        wz += tmp
+        rows = T * m
+        return wx.reshape(rows, k * S), wy.reshape(rows, k * S), wz.reshape(rows, k * S)
+
+    @staticmethod
+    def chord_major(values: np.ndarray, k: int) -> np.ndarray:
+        """Rows of a source block (S * k, ...) in strip order, reordered chord-major."""
+        S = values.shape[0] // k
+        return values.reshape((S, k) + values.shape[1:]).swapaxes(0, 1).reshape(values.shape)

@@ -1,77 +1,51 @@
-"""Time the full coefficient set of the lattice solver against one bare LU factorisation.
+"""Time the full coefficient set of the lattice solver against a bare LU + solve of its matrix.
 
-Run: ``python benchmarks/bench_lattice.py [--sizes 500 2000 4000]``
+Run: ``python benchmarks/bench_lattice.py [--sizes 500 2000 4000] [--repeat 5]``
 
-For a wing + horizontal stabilizer of about 500, 2000 and 4000 panels (the shipped
-twin-jet with panel overrides when aero.aircraft is available, else a built-in wing +
-tail) it times, in the same run:
+For the shipped twin-jet (wing + stabilizer, aileron and elevator) with panel overrides
+giving about the requested sizes it measures, in the same run and interleaved round by
+round (the machine is shared: each figure is the minimum over the rounds):
 
-* the stages of :func:`aero.solver.compute_coefficients`: influence matrix, LU, the two
-  solve calls, the midpoint pass and force algebra (forces), and the whole call;
-* one bare ``scipy.linalg.lu_factor`` of an n x n random matrix (the baseline),
+* ``full``: the work of :func:`aero.solver.compute_coefficients` with an empty
+  linearisation cache (lattice, kernel passes, factorisation, all right-hand sides, force
+  algebra and fit);
+* ``warm``: the same call again, served by :func:`aero.solver.linearise`'s cache (a second
+  alpha, as a report or a sweep asks for);
+* ``bare``: ``scipy.linalg.lu_factor`` + ``lu_solve`` (15 right-hand sides) of the same
+  influence matrix, the baseline;
+* the two kernel passes alone (``A``: the influence matrix; ``mid``: velocities at the
+  bound midpoints for 15 + 3 n_controls circulation columns);
 
-and prints the ratio full-set / bare-LU (target < 3 at 2000 panels) and the peak traced
-memory of the whole call (tracemalloc) against the 8 n^2 bytes of one influence matrix.
-Never run by pytest.
+and prints ``full / bare`` (the target of issue 13: < 2 at 2000 panels), and the peak
+traced memory of one cold call (tracemalloc, numpy's allocations included) against the
+8 n^2 bytes of one influence matrix. ``--fit`` fits time ~ n^p over the sizes (the table
+of docs/performance.md). ``--threads 1`` runs everything on one thread (BLAS and the
+kernel) and times CPU seconds (``time.process_time``), which a shared, loaded machine
+disturbs much less than wall-clock seconds. Never run by pytest.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
+import sys
 import time
 import tracemalloc
 
-import numpy as np
-import scipy.linalg
+if __name__ == "__main__" and "--threads" in sys.argv:
+    # the BLAS thread count is fixed when numpy loads: set it before the imports below
+    os.environ["OPENBLAS_NUM_THREADS"] = sys.argv[sys.argv.index("--threads") + 1]
 
-from aero.geometry import Aircraft, Control, Section, Surface
-from aero.lattice import build_lattice
-from aero.solver import (
-    _unit_onsets,
-    compute_coefficients,
-    control_rows,
-    influence_matrix,
-    midpoint_velocities,
-)
+import numpy as np  # noqa: E402
+import scipy.linalg  # noqa: E402
 
+from aero.aircraft import load_aircraft  # noqa: E402
+from aero.influence import induced_velocities, influence_matrix  # noqa: E402
+from aero.lattice import build_lattice  # noqa: E402
+from aero.solver import _linearise_cached, compute_coefficients, linearise  # noqa: E402
 
-def builtin_wing_tail() -> Aircraft:
-    """Swept tapered wing with dihedral + stabilizer with elevator (geometry axes, m)."""
-    ail = (Control("aileron", sign_duplicate=-1.0),)
-    elev = (Control("elevator", x_hinge=0.7),)
-    wing = Surface(
-        name="wing",
-        sections=(
-            Section([0.0, 0.0, 0.0], 7.0),
-            Section([4.0, 5.0, 0.5], 4.0),
-            Section([8.0, 10.5, 1.1], 3.0, controls=ail),
-            Section([13.0, 14.2, 1.5], 1.5, controls=ail),
-        ),
-        n_chord=10,
-        n_span=50,
-        y_duplicate=0.0,
-    )
-    stab = Surface(
-        name="stabilizer",
-        sections=(
-            Section([22.0, 0.0, 1.5], 3.5, controls=elev),
-            Section([25.5, 5.5, 2.2], 1.1, controls=elev),
-        ),
-        n_chord=10,
-        n_span=50,
-        y_duplicate=0.0,
-    )
-    return Aircraft("bench", (wing, stab), S_ref=91.0, c_ref=3.4, b_ref=28.4, r_ref=[3.9, 0.0, 0.6])
-
-
-def aircraft_under_test() -> tuple[Aircraft, str]:
-    try:
-        from aero.aircraft import load_aircraft
-
-        return load_aircraft("twin-jet"), "twin-jet (aero.aircraft)"
-    except (ImportError, OSError, ValueError):
-        return builtin_wing_tail(), "built-in wing + tail"
+CLOCK = time.perf_counter
 
 
 def overrides_for(n_target: int, n_surfaces: int) -> tuple[int, int]:
@@ -82,76 +56,90 @@ def overrides_for(n_target: int, n_surfaces: int) -> tuple[int, int]:
     return n_chord, n_span
 
 
-def best_of(fn, repeat: int) -> float:
-    times = []
+def measure(base, n_target: int, repeat: int, workers) -> dict[str, float]:
+    n_chord, n_span = overrides_for(n_target, len(base.surfaces))
+    lattice = build_lattice(base, n_chord=n_chord, n_span=n_span)
+    n = lattice.n_panels
+    alpha = math.radians(4.0)
+    matrix = [influence_matrix(lattice, lattice.normals, mach=base.mach)]
+    rhs = np.random.default_rng(0).standard_normal((n, 15))
+    g = np.random.default_rng(1).standard_normal((n, 15 + 3 * lattice.n_controls))
+
+    def full():
+        # = compute_coefficients with an empty cache (here with the kernel's thread count)
+        lat = build_lattice(base, n_chord=n_chord, n_span=n_span)
+        linearise(lat, cache=False, workers=workers).coefficients(alpha=alpha)
+
+    def warm():
+        compute_coefficients(base, alpha=alpha + 0.01, n_chord=n_chord, n_span=n_span)
+
+    def bare():
+        lu = scipy.linalg.lu_factor(matrix[0], check_finite=False)
+        scipy.linalg.lu_solve(lu, rhs, check_finite=False)
+
+    def kernel_a():
+        influence_matrix(lattice, lattice.normals, mach=base.mach, workers=workers)
+
+    def kernel_mid():
+        induced_velocities(lattice, g, mach=base.mach, workers=workers)
+
+    _linearise_cached.cache_clear()
+    compute_coefficients(base, alpha=alpha, n_chord=n_chord, n_span=n_span)  # fills the cache
+    jobs = {"full": full, "warm": warm, "bare": bare, "A": kernel_a, "mid": kernel_mid}
+    best = dict.fromkeys(jobs, math.inf)
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
-def stage_times(lattice, mach: float) -> dict[str, float]:
-    """The stages of aero.solver._linearise, timed one by one (same calls, same order)."""
-    n, nc = lattice.n_panels, lattice.n_controls
-    t = {}
-    t0 = time.perf_counter()
-    flap = control_rows(lattice)
-    A, B = influence_matrix(lattice, lattice.normals, mach=mach, flap_rows=flap)
-    t["influence"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    lu = scipy.linalg.lu_factor(A.T, overwrite_a=True, check_finite=False)
-    t["LU"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    rhs = -np.einsum("nkc,nc->nk", _unit_onsets(lattice.control_points), lattice.normals)
-    gamma = scipy.linalg.lu_solve(lu, rhs, trans=1, check_finite=False)
-    rhs_ctl = np.zeros((n, nc, 3))
-    for k, ((rows, vec), b_k) in enumerate(zip(flap, B, strict=True)):
-        rhs_ctl[rows, k, :] = -vec - b_k @ gamma[:, :3]
-    gamma_ctl = scipy.linalg.lu_solve(lu, rhs_ctl.reshape(n, 3 * nc), trans=1, check_finite=False)
-    t["solves"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    midpoint_velocities(lattice, np.concatenate((gamma, gamma_ctl), axis=1), mach=mach)
-    t["forces"] = time.perf_counter() - t0
-    return t
+        for name, fn in jobs.items():
+            t0 = CLOCK()
+            fn()
+            best[name] = min(best[name], CLOCK() - t0)
+    matrix.clear()  # free the baseline's matrix before the memory run
+    _linearise_cached.cache_clear()
+    tracemalloc.start()
+    compute_coefficients(base, alpha=alpha, n_chord=n_chord, n_span=n_span)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    _linearise_cached.cache_clear()
+    return {"n": n, **best, "peak": peak, "matrix": 8.0 * n * n}
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[500, 2000, 4000])
-    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--fit", action="store_true", help="fit time ~ n^p over the sizes")
+    parser.add_argument("--threads", type=int, default=None, help="1: one thread, CPU time")
     args = parser.parse_args(argv)
-    base, label = aircraft_under_test()
-    print(f"configuration: {label}, surfaces {[s.name for s in base.surfaces]}")
-    alpha = math.radians(4.0)
-    header = (
-        f"{'n':>6} {'infl':>7} {'LU':>7} {'solves':>7} {'forces':>7} {'full':>7} "
-        f"{'bareLU':>7} {'ratio':>6} {'peak MB':>8} {'8n^2 MB':>8}"
+    global CLOCK
+    workers = None
+    if args.threads is not None:
+        workers = args.threads
+        if args.threads == 1:
+            CLOCK = time.process_time
+    print(
+        f"BLAS threads: {os.environ.get('OPENBLAS_NUM_THREADS', 'default')}, kernel "
+        f"workers: {workers or 'default'}, clock: {CLOCK.__name__}"
     )
-    print(header)
+    base = load_aircraft("twin-jet")
+    print(f"configuration: twin-jet, surfaces {[s.name for s in base.surfaces]}")
+    print(
+        f"{'n':>6} {'full s':>8} {'warm s':>8} {'bare s':>8} {'A s':>7} {'mid s':>7} "
+        f"{'full/bare':>9} {'peak MB':>8} {'8n^2 MB':>8} {'peak/8n^2':>9}"
+    )
+    rows = []
     for target in args.sizes:
-        n_chord, n_span = overrides_for(target, len(base.surfaces))
-        lattice = build_lattice(base, n_chord=n_chord, n_span=n_span)
-        n = lattice.n_panels
-        stages = stage_times(lattice, base.mach)
-
-        def full(n_chord=n_chord, n_span=n_span):
-            compute_coefficients(base, alpha=alpha, n_chord=n_chord, n_span=n_span)
-
-        t_full = best_of(full, args.repeat)
-        rng = np.random.default_rng(0)
-        mat = rng.standard_normal((n, n))
-        t_lu = best_of(lambda mat=mat: scipy.linalg.lu_factor(mat, check_finite=False), args.repeat)
-        del mat
-        tracemalloc.start()
-        full()
-        _, peak = tracemalloc.get_traced_memory()
-        tracemalloc.stop()
+        m = measure(base, target, args.repeat if target <= 4000 else 1, workers)
+        rows.append(m)
         print(
-            f"{n:6d} {stages['influence']:7.3f} {stages['LU']:7.3f} {stages['solves']:7.3f} "
-            f"{stages['forces']:7.3f} {t_full:7.3f} {t_lu:7.3f} {t_full / t_lu:6.2f} "
-            f"{peak / 2**20:8.1f} {8 * n * n / 2**20:8.1f}"
+            f"{m['n']:6d} {m['full']:8.3f} {m['warm']:8.4f} {m['bare']:8.3f} {m['A']:7.3f} "
+            f"{m['mid']:7.3f} {m['full'] / m['bare']:9.2f} {m['peak'] / 2**20:8.1f} "
+            f"{m['matrix'] / 2**20:8.1f} {m['peak'] / m['matrix']:9.2f}",
+            flush=True,
         )
+    if args.fit and len(rows) >= 2:
+        n = np.log([r["n"] for r in rows])
+        for key in ("full", "bare", "A", "peak"):
+            p = np.polyfit(n, np.log([r[key] for r in rows]), 1)[0]
+            print(f"fitted exponent of {key}: {p:.2f}")
 
 
 if __name__ == "__main__":

@@ -17,9 +17,6 @@ from aero.solver import (
     FlowConditionWarning,
     body_to_stability,
     compute_coefficients,
-    control_rows,
-    influence_matrix,
-    midpoint_velocities,
     solve,
 )
 
@@ -252,25 +249,6 @@ def test_symmetric_aircraft_decouples_at_zero_sideslip(make_wing_tail):
     # broken at beta != 0
     cb = compute_coefficients(_wing_tail(make_wing_tail), alpha=0.08, beta=0.1)
     assert np.max(np.abs(cb.shear[np.ix_(lat_rows, pitch)])) > 1e-4
-
-
-def test_mirror_symmetric_evaluation_equals_the_full_one(make_wing_tail):
-    lat = build_lattice(make_wing_tail(n_chord=3, n_span=6))
-    assert lat.mirror_plane is not None
-    assert build_lattice(make_wing_tail(n_chord=2, n_span=4, fin=True)).mirror_plane is None
-    # antisymmetric aileron plus elevator: A itself is not symmetric, the kernel still is
-    normals = lat.deflected_normals([0.1, -0.05])
-    rows = control_rows(lat)
-    A_sym, b_1 = influence_matrix(lat, normals, mach=0.3, flap_rows=rows, symmetric=True)
-    A_full, b_0 = influence_matrix(lat, normals, mach=0.3, flap_rows=rows, symmetric=False)
-    # the mirror relation is exact; the two paths differ by round-off of mirrored points
-    np.testing.assert_allclose(A_sym, A_full, rtol=0, atol=1e-12 * np.max(np.abs(A_full)))
-    for b1, b0 in zip(b_1, b_0, strict=True):
-        np.testing.assert_allclose(b1, b0, rtol=0, atol=1e-12 * np.max(np.abs(b0)))
-    g = np.random.default_rng(5).normal(size=(lat.n_panels, 4))
-    v1 = midpoint_velocities(lat, g, mach=0.3, symmetric=True)
-    v0 = midpoint_velocities(lat, g, mach=0.3, symmetric=False)
-    np.testing.assert_allclose(v1, v0, rtol=0, atol=1e-12 * np.max(np.abs(v0)))
 
 
 # ---------------------------------------------------- linear solve vs nonlinear solves

@@ -1,0 +1,370 @@
+"""Influence of a lattice's horseshoes at its own points: the matrix A and induced velocities.
+
+Stage 2b of the pipeline (geometry -> lattice -> *influence* -> solution -> coefficients).
+The Biot-Savart kernel (:mod:`aero.vortex`) is evaluated here, chunk by chunk, once per
+set of target points: the control points (the normal-wash matrix A), the bound midpoints
+(velocities for the forces) and, for control derivatives, the control points on the flaps.
+
+Two kernels
+-----------
+A lattice laid out strip by strip (every lattice of :func:`aero.lattice.build_lattice`,
+:attr:`aero.lattice.Lattice.strip_layout`) uses :class:`aero.vortex.StripTerms`, whose
+y and z differences are strip-pair arrays; any other lattice uses
+:func:`aero.vortex.horseshoe_components`. Both evaluate the same formulas and agree to
+round-off (``structured=False`` selects the general one, for tests and benchmarks).
+
+Mirror symmetry
+---------------
+For a mirror-symmetric lattice (``Lattice.mirror_plane``) only one target of every mirror
+pair is evaluated: horseshoe k' (the mirror image of k, a -> b reversed) induces at the
+mirror image P' of P the mirror image of what k induces at P, w(P', k') = M w(P, k) with
+M = diag(1, -1, 1), so the rows of the mirror targets are M times column-permuted rows.
+
+Memory
+------
+A is the only n x n array. Every other temporary is a chunk of at most ``max_bytes``
+(:data:`aero.vortex.CHUNK_BYTES`) or a strip-pair array (n_strips^2 / n of a chunk).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from aero.lattice import Lattice
+from aero.vortex import CHUNK_BYTES, StripTerms, horseshoe_components, row_chunks
+
+_MIRROR = np.array([1.0, -1.0, 1.0])
+
+#: Which points of the lattice a target set names.
+TARGETS = ("control_points", "midpoints")
+
+
+def beta_pg(mach: float) -> float:
+    """Prandtl-Glauert factor sqrt(1 - M^2)."""
+    return math.sqrt(1.0 - mach * mach)
+
+
+def control_rows(
+    lattice: Lattice, deflections: np.ndarray | None = None
+) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    """Per control: (indices of the panels it deflects, their dn/d(control) (m, 3) [1/rad]
+    at ``deflections`` (n_controls,) [rad], zero if None)."""
+    if deflections is None:
+        dn = lattice.normal_derivatives
+    else:
+        dn = lattice.deflected_normal_derivatives(deflections)
+    out = []
+    for k in range(lattice.n_controls):
+        rows = np.nonzero(lattice.control_gains[k])[0]
+        out.append((rows, dn[k, rows]))
+    return tuple(out)
+
+
+def _points(lattice: Lattice, at: str) -> np.ndarray:
+    if at not in TARGETS:
+        raise ValueError(f"at must be one of {TARGETS}, got {at!r}")
+    return lattice.control_points if at == "control_points" else lattice.bound_midpoints
+
+
+def _primary(lattice: Lattice, symmetric: bool) -> tuple[np.ndarray, bool]:
+    """Panels evaluated directly and whether their mirror images are filled from them."""
+    n = lattice.n_panels
+    if symmetric and lattice.mirror_plane is not None:
+        return np.nonzero(lattice.mirror_index > np.arange(n))[0], True
+    return np.arange(n), False
+
+
+def default_workers() -> int:
+    """Threads for the kernel passes: the CPUs this process may use, at most 4."""
+    try:
+        n = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        n = os.cpu_count() or 1
+    return max(1, min(4, n))
+
+
+def _run(fn, chunks, workers: int | None) -> None:
+    """``fn(*chunk)`` for every chunk, on ``workers`` threads (chunks write disjoint rows)."""
+    workers = default_workers() if workers is None else int(workers)
+    if workers <= 1:
+        for c in chunks:
+            fn(*c)
+        return
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        for future in [pool.submit(fn, *c) for c in chunks]:
+            future.result()
+
+
+# ------------------------------------------------------------------ strip-structured kernel
+
+
+def _sources(lattice: Lattice):
+    """Per source block: (first panel, end panel, ax, bx, ay, az, by, bz)."""
+    lay = lattice.strip_layout
+    out = []
+    for s0, s1 in lay.blocks:
+        k = int(lay.count[s0])
+        p0 = int(lay.first[s0])
+        p1 = p0 + (s1 - s0) * k
+        ax = lattice.bound_a[p0:p1, 0].reshape(s1 - s0, k)
+        bx = lattice.bound_b[p0:p1, 0].reshape(s1 - s0, k)
+        a_yz, b_yz = lay.a_yz[s0:s1], lay.b_yz[s0:s1]
+        out.append((p0, p1, ax, bx, a_yz[:, 0], a_yz[:, 1], b_yz[:, 0], b_yz[:, 1]))
+    return out
+
+
+def _widest(lattice: Lattice) -> int:
+    lay = lattice.strip_layout
+    return max(int(lay.count[s0]) * (s1 - s0) for s0, s1 in lay.blocks)
+
+
+def _strip_targets(lattice: Lattice, at: str, rows: np.ndarray, max_bytes: int):
+    """Target chunks of single panels (groups of m = 1): (rows, tx (T, 1), ty, tz)."""
+    lay = lattice.strip_layout
+    pts = _points(lattice, at)
+    yz = lay.cp_yz if at == "control_points" else lay.mid_yz
+    for sl in row_chunks(rows.size, _widest(lattice), max_bytes):
+        r = rows[sl]
+        s = lattice.strip_index[r]
+        yield r, pts[r, 0][:, None], yz[s, 0], yz[s, 1]
+
+
+def _strip_groups(lattice: Lattice, at: str, primary: np.ndarray, max_bytes: int):
+    """Whole-strip target chunks of the ``primary`` panels (whole strips, by construction of
+    the mirror pairs): (rows (T*m,), tx (T, m), ty (T,), tz (T,))."""
+    lay = lattice.strip_layout
+    pts = _points(lattice, at)
+    yz = lay.cp_yz if at == "control_points" else lay.mid_yz
+    widest = _widest(lattice)
+    is_primary = np.zeros(lattice.n_panels, dtype=bool)
+    is_primary[primary] = True
+    for s0, s1 in lay.blocks:
+        m = int(lay.count[s0])
+        strips = np.arange(s0, s1)
+        strips = strips[is_primary[lay.first[strips]]]
+        per = max(1, int(max_bytes) // (8 * m * widest))
+        for start in range(0, strips.size, per):
+            st = strips[start : start + per]
+            rows = (lay.first[st][:, None] + np.arange(m)).reshape(-1)
+            yield rows, pts[rows, 0].reshape(st.size, m), yz[st, 0], yz[st, 1]
+
+
+def _whole_strips(lattice: Lattice, primary: np.ndarray) -> bool:
+    """True if ``primary`` is a union of whole strips (then strip grouping applies)."""
+    flag = np.zeros(lattice.n_panels, dtype=bool)
+    flag[primary] = True
+    first = flag[lattice.strip_layout.first][lattice.strip_index]
+    return bool(np.array_equal(flag, first))
+
+
+def _strip_chunks(lattice: Lattice, at: str, rows, symmetric: bool, max_bytes: int):
+    """(rows, mirror rows or None, tx, ty, tz) target chunks of the structured kernel."""
+    if rows is None:
+        primary, mirrored = _primary(lattice, symmetric)
+        if _whole_strips(lattice, primary):
+            for r, tx, ty, tz in _strip_groups(lattice, at, primary, max_bytes):
+                yield r, (lattice.mirror_index[r] if mirrored else None), tx, ty, tz
+            return
+        rows = np.arange(lattice.n_panels)
+    for r, tx, ty, tz in _strip_targets(lattice, at, rows, max_bytes):
+        yield r, None, tx, ty, tz
+
+
+# ------------------------------------------------------------------------ general kernel
+
+
+def _general_chunks(lattice: Lattice, rows, symmetric: bool, max_bytes: int):
+    """(rows, mirror rows or None) target chunks of the general kernel."""
+    n = lattice.n_panels
+    if rows is None:
+        primary, mirrored = _primary(lattice, symmetric)
+    else:
+        primary, mirrored = np.asarray(rows), False
+    for sl in row_chunks(primary.size, n, max_bytes):
+        idx = primary[sl]
+        yield idx, (lattice.mirror_index[idx] if mirrored else None)
+
+
+def _as_slice(rows: np.ndarray):
+    """``rows`` as a slice if they are consecutive (a plain copy instead of a scatter)."""
+    if rows.size and rows[-1] - rows[0] == rows.size - 1 and np.all(np.diff(rows) == 1):
+        return slice(int(rows[0]), int(rows[-1]) + 1)
+    return rows
+
+
+def _normal_rows(vec: np.ndarray, wx, wy, wz) -> np.ndarray:
+    """vec[r] . w[r, :] for (m, 3) vectors and three (m, n) velocity components."""
+    out = wx * vec[:, 0:1]
+    out += wy * vec[:, 1:2]
+    out += wz * vec[:, 2:3]
+    return out
+
+
+# ---------------------------------------------------------------------------- public API
+
+
+def influence_matrix(
+    lattice: Lattice,
+    normals: np.ndarray,
+    *,
+    mach: float = 0.0,
+    symmetric: bool = True,
+    structured: bool = True,
+    max_bytes: int = CHUNK_BYTES,
+    workers: int | None = None,
+) -> np.ndarray:
+    """Normal-wash influence matrix A_ij = n_i . w_ij at the control points.
+
+    Parameters
+    ----------
+    lattice : Lattice
+    normals : (n, 3) array
+        Unit normals at the control points (deflected or not).
+    mach : float
+        Prandtl-Glauert Mach number.
+    symmetric : bool
+        Use the mirror symmetry of the lattice (if it has one, ``Lattice.mirror_plane``)
+        to evaluate the kernel at half the control points. Any normals are allowed
+        (deflected controls break the symmetry of A, not that of the kernel).
+    structured : bool
+        Use the strip-structured kernel when the lattice allows it (else the general one).
+    max_bytes : int
+        Size of one (rows, columns) temporary of the chunked evaluation.
+    workers : int or None
+        Threads evaluating chunks side by side (numpy releases the GIL in its loops);
+        None: :func:`default_workers`. The results do not depend on it.
+
+    Returns
+    -------
+    (n, n) array [1/m]
+    """
+    n = lattice.n_panels
+    mi = lattice.mirror_index
+    bpg = beta_pg(mach)
+    normals = np.asarray(normals, dtype=np.float64)
+    A = np.empty((n, n))
+    if structured and lattice.strip_layout is not None:
+        sources = _sources(lattice)
+
+        # mirror columns as a gather within each block (a scatter into A is slow)
+        local = [mi[p0:p1] - p0 for p0, p1, *_ in sources]
+        inside = all(np.all((c >= 0) & (c < c.size)) for c in local)
+
+        def chunk(rows, mrows, tx, ty, tz):
+            shape = tx.shape + (3,)
+            r = _as_slice(rows)
+            mr = None if mrows is None else _as_slice(mrows)
+            for (p0, p1, *src), loc in zip(sources, local, strict=True):
+                terms = StripTerms(tx, ty, tz, *src, core=lattice.core, beta_pg=bpg)
+                A[r, p0:p1] = terms.normal_wash(normals[rows].reshape(shape))
+                if mrows is None:
+                    continue
+                nw = terms.normal_wash((normals[mrows] * _MIRROR).reshape(shape))
+                if inside:  # A[P', mi[j]] = nw[:, j]  <=>  A[P', c] = nw[:, mi[c]]
+                    A[mr, p0:p1] = nw[:, loc]
+                else:
+                    A[np.ix_(mrows, mi[p0:p1])] = nw
+
+        chunks = _strip_chunks(lattice, "control_points", None, symmetric, max_bytes)
+        _run(chunk, chunks, workers)
+        return A
+    cp = lattice.control_points
+    for idx, midx in _general_chunks(lattice, None, symmetric, max_bytes):
+        w = horseshoe_components(
+            cp[idx], lattice.bound_a, lattice.bound_b, core=lattice.core, beta_pg=bpg
+        )
+        A[idx] = _normal_rows(normals[idx], *w)
+        if midx is not None:
+            A[midx] = _normal_rows(normals[midx] * _MIRROR, *w)[:, mi]
+    return A
+
+
+def induced_velocities(
+    lattice: Lattice,
+    gammas: np.ndarray,
+    *,
+    at: str = "midpoints",
+    rows: np.ndarray | None = None,
+    mach: float = 0.0,
+    symmetric: bool = True,
+    structured: bool = True,
+    max_bytes: int = CHUNK_BYTES,
+    workers: int | None = None,
+) -> np.ndarray:
+    """Velocities induced at lattice points by circulation columns ``gammas``.
+
+    Parameters
+    ----------
+    lattice : Lattice
+    gammas : (n, K) array [m^2/s]
+    at : {"midpoints", "control_points"}
+        The target points. At the bound midpoints each panel's own bound segment is left
+        out (the Kutta-Joukowski velocity of that segment).
+    rows : (m,) int array or None
+        Only these panels' points (None: all).
+    mach : float
+    symmetric, structured, max_bytes, workers
+        As for :func:`influence_matrix` (``symmetric`` applies only with ``rows`` None).
+
+    Returns
+    -------
+    (m, K, 3) array [m/s]
+        Per target, per column, computed chunk by chunk as three matrix products (never
+        holding an (n, n, 3) array).
+    """
+    n = lattice.n_panels
+    pts = _points(lattice, at)
+    g = np.asarray(gammas, dtype=np.float64).reshape(n, -1)
+    K = g.shape[1]
+    all_rows = rows is None
+    sel = np.arange(n) if all_rows else np.asarray(rows, dtype=np.int64).reshape(-1)
+    pos = np.full(n, -1)
+    pos[sel] = np.arange(sel.size)
+    out = np.empty((sel.size, K, 3))
+    mirror = lattice.mirror_plane is not None and symmetric and all_rows
+    # columns: g for the direct targets, then g at the mirror panels for the mirror targets
+    gg = np.concatenate((g, g[lattice.mirror_index]), axis=1) if mirror else g
+    skip_own = at == "midpoints"
+    bpg = beta_pg(mach)
+    if structured and lattice.strip_layout is not None:
+        sources = _sources(lattice)
+        # the circulation rows of each source block, chord-major like the kernel's columns
+        blocks = [StripTerms.chord_major(gg[p0:p1], src[0].shape[1]) for p0, p1, *src in sources]
+
+        def chunk(r, mrows, tx, ty, tz):
+            ncol = gg.shape[1] if mrows is not None else K
+            acc = np.zeros((r.size, ncol, 3))
+            for (p0, p1, *src), block in zip(sources, blocks, strict=True):
+                skip = None
+                if skip_own:
+                    skip = np.where((r >= p0) & (r < p1), r - p0, -1)
+                terms = StripTerms(tx, ty, tz, *src, core=lattice.core, beta_pg=bpg, skip=skip)
+                for c, w in enumerate(terms.components()):
+                    acc[:, :, c] += w @ block[:, :ncol]
+            out[pos[r]] = acc[:, :K]
+            if mrows is not None:
+                out[pos[mrows]] = acc[:, K:] * _MIRROR
+
+        _run(chunk, _strip_chunks(lattice, at, rows, symmetric, max_bytes), workers)
+        return out
+    for idx, midx in _general_chunks(lattice, sel, symmetric and all_rows, max_bytes):
+        w = horseshoe_components(
+            pts[idx],
+            lattice.bound_a,
+            lattice.bound_b,
+            core=lattice.core,
+            beta_pg=bpg,
+            skip_bound=idx if skip_own else None,
+        )
+        for c in range(3):
+            out[pos[idx], :, c] = w[c] @ g
+        if midx is not None:
+            # the mirror of the own bound is the mirror target's own bound: skipped as well
+            gm = gg[:, K:]
+            for c in range(3):
+                out[pos[midx], :, c] = _MIRROR[c] * (w[c] @ gm)
+    return out
