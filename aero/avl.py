@@ -37,6 +37,21 @@ Transformations, as in AVL: every section of a surface gets
 the surface block the keywords stand. ``YDUPLICATE`` mirrors about the plane ``y = Ydupl``
 (not scaled or translated).
 
+Text encoding
+-------------
+Files are read as UTF-8 (ASCII is UTF-8; a UTF-8 byte-order mark is allowed). A comment
+that is not UTF-8 (typically Latin-1, which AVL, reading bytes, never minded) is read as
+Latin-1 with a warning, since comments carry no data; non-UTF-8 bytes anywhere else, a
+binary file (NUL bytes) or a UTF-16/UTF-32 file are refused with a one-line
+:class:`~aero.errors.AvlFormatError` naming the file and line (:func:`decode_avl`).
+
+Mistakes caught
+---------------
+A CONTROL declared on one section of a surface only (it spans nothing there) warns with
+the surface and line; sections coincident in span are refused at the duplicated section's
+line; overlapping surfaces (panels at the same place) are refused by the lattice, naming
+both surfaces.
+
 Units
 -----
 AVL files are unit-free. The reader multiplies every length by ``length_unit`` [m per file
@@ -58,6 +73,7 @@ M. Drela and H. Youngren, "AVL 3.36 User Primer" (avl_doc.txt), MIT, 2017.
 
 from __future__ import annotations
 
+import codecs
 import math
 import os
 import warnings
@@ -67,7 +83,7 @@ from pathlib import Path
 import numpy as np
 
 from aero.errors import AvlFormatError, GeometryError
-from aero.geometry import Aircraft, Control, Section, Surface
+from aero.geometry import COINCIDENT_TOL, Aircraft, Control, Section, Surface
 
 #: A comment line starting with this marker is kept as a note in ``Aircraft.notes``.
 NOTE_MARKER = "#!"
@@ -524,6 +540,17 @@ def _build_surface(d: _SurfaceDraft, unit: float, rd: _Reader) -> Surface:
             )
         except GeometryError as exc:
             raise rd.error(f"surface {d.name!r}: {exc}", s["line"]) from None
+    for prev, sec, draft_prev, draft_sec in zip(
+        sections[:-1], sections[1:], d.sections[:-1], d.sections[1:], strict=True
+    ):
+        gap = float(np.linalg.norm((sec.leading_edge - prev.leading_edge)[1:]))
+        if gap <= COINCIDENT_TOL:
+            raise rd.error(
+                f"surface {d.name!r}: this SECTION coincides in span with the SECTION at line "
+                f"{draft_prev['line']} (y, z distance {gap:.3g} m): a strip needs span > 0 m",
+                draft_sec["line"],
+            )
+    _warn_single_controls(d, rd)
     try:
         return Surface(
             name=d.name,
@@ -537,6 +564,22 @@ def _build_surface(d: _SurfaceDraft, unit: float, rd: _Reader) -> Surface:
         )
     except GeometryError as exc:
         raise rd.error(str(exc), d.line) from None
+
+
+def _warn_single_controls(d: _SurfaceDraft, rd: _Reader) -> None:
+    """Warn about a CONTROL declared on one section of a surface only (it spans nothing)."""
+    declared: dict[str, list[int]] = {}
+    for s in d.sections:
+        for line, name, _ in s["controls"]:
+            declared.setdefault(name, []).append(line)
+    for name, lines in declared.items():
+        if len(lines) == 1:
+            rd.warn(
+                f"surface {d.name!r}: CONTROL {name!r} is on one SECTION only, so it deflects "
+                "nothing on this surface (a control spans from one section to the next that "
+                "declares it): declare it on the section where it ends too",
+                lines[0],
+            )
 
 
 def read_avl(path: str | os.PathLike, *, length_unit: float = 1.0) -> Aircraft:
@@ -558,10 +601,74 @@ def read_avl(path: str | os.PathLike, *, length_unit: float = 1.0) -> Aircraft:
     OSError
         The file cannot be read.
     AvlFormatError
-        See :func:`parse_avl`.
+        See :func:`parse_avl`, and text that is not UTF-8 (see :func:`decode_avl`).
     """
     p = Path(path)
-    return parse_avl(p.read_text(encoding="utf-8"), path=str(p), length_unit=length_unit)
+    return parse_avl(decode_avl(p.read_bytes(), path=str(p)), path=str(p), length_unit=length_unit)
+
+
+def decode_avl(data: bytes, *, path: str | None = None) -> str:
+    """The text of an AVL file's bytes: UTF-8 (a byte-order mark allowed), with Latin-1
+    comments tolerated.
+
+    AVL itself reads bytes, so old files often carry a Latin-1 comment (``# Flügel``).
+    Such a comment line is read as Latin-1, with a warning; anything else that is not
+    UTF-8 (data, a binary file, UTF-16) is refused.
+
+    Raises
+    ------
+    AvlFormatError
+        NUL bytes (a binary or UTF-16 file), a UTF-16 or UTF-32 byte-order mark, or bytes
+        that are not UTF-8 outside a comment; the message names the file and line.
+
+    Warns
+    -----
+    UserWarning
+        A comment line was read as Latin-1.
+    """
+    where = path or "<bytes>"
+    for bom, name in (
+        (codecs.BOM_UTF32_LE, "UTF-32"),
+        (codecs.BOM_UTF32_BE, "UTF-32"),
+        (codecs.BOM_UTF16_LE, "UTF-16"),
+        (codecs.BOM_UTF16_BE, "UTF-16"),
+    ):
+        if data.startswith(bom):
+            raise AvlFormatError(f"the file is {name} text: save it as UTF-8", path=where)
+    if b"\x00" in data:
+        line = data[: data.index(b"\x00")].count(b"\n") + 1
+        raise AvlFormatError(
+            "not a text file (NUL byte; binary, or UTF-16 without a byte-order mark): an AVL "
+            "geometry file is plain UTF-8 text",
+            path=where,
+            line=line,
+        )
+    if data.startswith(codecs.BOM_UTF8):
+        data = data[len(codecs.BOM_UTF8) :]
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        pass
+    out = []
+    for number, raw in enumerate(data.split(b"\n"), start=1):
+        try:
+            out.append(raw.decode("utf-8"))
+            continue
+        except UnicodeDecodeError as exc:
+            bad = exc.start
+        marks = [i for i in (raw.find(b"#"), raw.find(b"!")) if i >= 0]
+        if not marks or bad < min(marks):
+            raise AvlFormatError(
+                f"byte 0x{raw[bad]:02X} at column {bad + 1} is not UTF-8 text: save the file "
+                "as UTF-8",
+                path=where,
+                line=number,
+            ) from None
+        warnings.warn(
+            f"{where}:{number}: comment is not UTF-8; read as Latin-1", UserWarning, stacklevel=3
+        )
+        out.append(raw.decode("latin-1"))
+    return "\n".join(out)
 
 
 def _num(value: float) -> str:

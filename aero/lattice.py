@@ -54,6 +54,7 @@ Dover, 1959, Sec. 6.4 (NACA 4-digit mean line).
 from __future__ import annotations
 
 import functools
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -400,6 +401,46 @@ class StripLayout:
         )
 
 
+def _check_overlaps(cp: np.ndarray, surf: np.ndarray, aircraft: Aircraft) -> None:
+    """Refuse panels at the same place (a duplicated or overlapping surface makes the
+    influence matrix singular), naming the surfaces."""
+    tol = COINCIDENT_TOL * max(1.0, aircraft.b_ref)
+    key = np.round(cp / tol)
+    _, first, inverse, counts = np.unique(
+        key, axis=0, return_index=True, return_inverse=True, return_counts=True
+    )
+    dup = np.nonzero(counts[inverse.reshape(-1)] > 1)[0]
+    if dup.size == 0:
+        return
+    k = int(dup[np.argmax(dup != first[inverse.reshape(-1)][dup])])
+    j = int(first[inverse.reshape(-1)][k])
+    a, b = aircraft.surfaces[surf[j]].name, aircraft.surfaces[surf[k]].name
+    which = f"surface {a!r} overlaps itself" if a == b else f"surfaces {a!r} and {b!r} overlap"
+    raise GeometryError(
+        f"{which}: {dup.size} panels share their control points with another panel "
+        "(a duplicated SURFACE or section?), so the lattice equations are singular"
+    )
+
+
+def _check_control_extent(gains: np.ndarray, names: tuple[str, ...], aircraft) -> None:
+    """Warn about a control that deflects no panel (its derivatives would be zero)."""
+    for k, name in enumerate(names):
+        if np.any(gains[k]):
+            continue
+        where = [
+            s.name for s in aircraft.surfaces for sec in s.sections
+            if any(c.name == name for c in sec.controls)
+        ]  # fmt: skip
+        warnings.warn(
+            f"control {name!r} deflects no panel (declared on surface(s) "
+            f"{', '.join(repr(w) for w in dict.fromkeys(where))}): a control spans from a "
+            "section to the next section that declares it, and acts on panels whose control "
+            "point lies aft of the hinge; its derivatives are zero",
+            UserWarning,
+            stacklevel=3,
+        )
+
+
 def _surface_nodes(surface: Surface, n_span, space_override) -> list[np.ndarray]:
     """Spanwise node fractions of each section interval of ``surface``."""
     secs = surface.sections
@@ -680,6 +721,8 @@ def build_lattice(
     for first, second, m in pairs:
         mirror_index[first : first + m] = np.arange(second, second + m)
         mirror_index[second : second + m] = np.arange(first, first + m)
+    _check_overlaps(body(cat(panels["cp"])), cat(panels["surf"]), aircraft)
+    _check_control_extent(gains, names, aircraft)
     planes = {s.y_duplicate for s in aircraft.surfaces}
     mirror_plane = None
     if None not in planes and len(planes) == 1:

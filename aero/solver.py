@@ -88,7 +88,7 @@ import scipy.linalg
 
 from aero.checks import finite_number
 from aero.coefficients import ROWS, AeroCoefficients, Reference
-from aero.errors import FlowConditionError
+from aero.errors import FlowConditionError, GeometryError
 from aero.geometry import Aircraft
 from aero.influence import control_rows, induced_velocities, influence_matrix
 from aero.lattice import Lattice, build_lattice
@@ -373,12 +373,39 @@ def solve(
     normals = lattice.deflected_normals(defl)
     A = influence_matrix(lattice, normals, mach=mach)
     rhs = -np.sum(normals * onset(lattice.control_points), axis=1)
-    gamma = scipy.linalg.solve(A, rhs, overwrite_a=True)
+    gamma = scipy.linalg.lu_solve(_factor(lattice, A), rhs, trans=1, check_finite=False)
     del A
     mid = lattice.bound_midpoints
     V = onset(mid) + induced_velocities(lattice, gamma[:, None], mach=mach)[:, 0, :]
     forces = rho * gamma[:, None] * np.cross(V, lattice.bound_vectors)
     return _solution(lattice, alpha, beta, mach, U, rho, gamma, forces, mid)
+
+
+def _factor(lattice: Lattice, A: np.ndarray):
+    """LU factors of A, in place (solve with ``trans=1``), or an error naming the panel.
+
+    A is C-contiguous: its transpose is Fortran-ordered, so LAPACK factors it in place (no
+    n x n copy), and A x = b is solved as (A^T)^T x = b. A zero or non-finite pivot of
+    column k of A^T (below n eps of the largest pivot) means the tangency equation at
+    control point k depends on the others.
+    """
+    with warnings.catch_warnings():
+        # a zero pivot is reported below, with the surface it belongs to
+        warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
+        lu, piv = scipy.linalg.lu_factor(A.T, overwrite_a=True, check_finite=False)
+    diag = np.abs(np.diagonal(lu))
+    # singular to working precision: a pivot below n eps of the largest (or not finite)
+    tiny = lattice.n_panels * np.finfo(float).eps * np.max(diag, initial=0.0)
+    bad = np.nonzero(~(diag > tiny) | ~np.isfinite(diag))[0]
+    if bad.size:
+        k = int(bad[0])
+        surf = lattice.surface_names[lattice.surface_index[k]]
+        raise GeometryError(
+            f"the lattice equations are singular at the control point of panel {k} (surface "
+            f"{surf!r}, strip {int(lattice.strip_index[k])}): overlapping or coincident "
+            "surfaces?"
+        )
+    return lu, piv
 
 
 def _check_rho(rho) -> float:
@@ -641,9 +668,7 @@ def _linearise(
     normals = lattice.deflected_normals(deflections)
     flap = control_rows(lattice, deflections)
     A = influence_matrix(lattice, normals, mach=mach, workers=workers)
-    # A is C-contiguous: its transpose is Fortran-ordered, so LAPACK factors it in place
-    # (no n x n copy); A x = b is then solved as (A^T)^T x = b (trans=1).
-    lu = scipy.linalg.lu_factor(A.T, overwrite_a=True, check_finite=False)
+    lu = _factor(lattice, A)
     del A
     rhs = -np.einsum("nkc,nc->nk", _unit_onsets(lattice.control_points), normals)
     gamma = scipy.linalg.lu_solve(lu, rhs, trans=1, check_finite=False)

@@ -226,7 +226,13 @@ def test_control_fields():
         "CONTROL\nflap 2.0 0.7 0.0 1.0 0.0 1.0\nCONTROL\naileron -1.0 0.8 0 0 0 -1\n"
         "SECTION\n1.0 4.0",
     )
-    ac = parse(body)
+    # both are declared on the first section only: legal AVL, but they deflect nothing
+    with pytest.warns(UserWarning, match="one SECTION only") as record:
+        ac = parse(body)
+    assert [str(w.message).split(": CONTROL")[0] for w in record] == [
+        "t.avl:12: surface 'wing'",
+        "t.avl:14: surface 'wing'",
+    ]
     (flap, ail) = ac.surfaces[0].sections[0].controls
     assert (flap.name, flap.gain, flap.x_hinge, flap.sign_duplicate) == ("flap", 2.0, 0.7, 1.0)
     np.testing.assert_array_equal(flap.hinge_vector, [0.0, 1.0, 0.0])
@@ -431,6 +437,7 @@ def test_round_trip_of_every_written_field(tmp_path):
     text = HEADER + WING.replace(
         "SECTION\n1.0 4.0", "NACA\n4412\nCONTROL\nflap 2.0 0.7 0 1 0 1\nSECTION\n1.0 4.0"
     )
+    text += "CONTROL\nflap 2.0 0.7 0 1 0 1\n"  # the flap ends on the second section
     text += "YDUPLICATE\n0.25\nCOMPONENT\n2\n#! [A] a note\n"
     text += "SURFACE\nfin\n3 0.0\nSECTION\n5 0 0 1 0 4 2.0\nSECTION\n6 0 2 0.5 0\n"
     ac = parse_avl(text)

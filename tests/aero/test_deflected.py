@@ -167,7 +167,7 @@ def test_zero_deflection_is_the_undeflected_computation_bit_for_bit():
 
 
 def test_unknown_control_is_a_one_line_error():
-    ac = landing_airplane(n_chord=1, n_span=4)
+    ac = landing_airplane(n_chord=2, n_span=4)
     with pytest.raises(FlowConditionError) as err:
         compute_coefficients(ac, alpha=0.0, deflections={"spoiler": 0.1})
     msg = str(err.value)
