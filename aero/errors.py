@@ -42,3 +42,8 @@ class LateralModelError(WindshearError):
 
 class StudyError(WindshearError):
     """A study (encounter, sweep, report) was asked for something it cannot do."""
+
+
+class ProblemSizeError(WindshearError):
+    """A computation would need more memory than its stated limit (the message gives the
+    estimate and how to raise the limit)."""

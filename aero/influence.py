@@ -87,15 +87,22 @@ def default_workers() -> int:
     return max(1, min(4, n))
 
 
-def _run(fn, chunks, workers: int | None) -> None:
-    """``fn(*chunk)`` for every chunk, on ``workers`` threads (chunks write disjoint rows)."""
+def _run(fn, chunks, workers: int | None, progress=None, n_columns: int = 0) -> None:
+    """``fn(*chunk)`` for every chunk, on ``workers`` threads (chunks write disjoint rows);
+    after each, ``progress(rows * n_columns)`` (kernel evaluations done) if given."""
     workers = default_workers() if workers is None else int(workers)
+
+    def one(c):
+        fn(*c)
+        if progress is not None:
+            progress(int(np.size(c[0])) * n_columns)
+
     if workers <= 1:
         for c in chunks:
-            fn(*c)
+            one(c)
         return
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        for future in [pool.submit(fn, *c) for c in chunks]:
+        for future in [pool.submit(one, c) for c in chunks]:
             future.result()
 
 
@@ -216,6 +223,7 @@ def influence_matrix(
     structured: bool = True,
     max_bytes: int = CHUNK_BYTES,
     workers: int | None = None,
+    progress=None,
 ) -> np.ndarray:
     """Normal-wash influence matrix A_ij = n_i . w_ij at the control points.
 
@@ -237,6 +245,9 @@ def influence_matrix(
     workers : int or None
         Threads evaluating chunks side by side (numpy releases the GIL in its loops);
         None: :func:`default_workers`. The results do not depend on it.
+    progress : callable or None
+        Called after each chunk of the strip-structured kernel with the number of kernel
+        evaluations (targets x horseshoes) it did (for a progress bar).
 
     Returns
     -------
@@ -270,7 +281,7 @@ def influence_matrix(
                     A[np.ix_(mrows, mi[p0:p1])] = nw
 
         chunks = _strip_chunks(lattice, "control_points", None, symmetric, max_bytes)
-        _run(chunk, chunks, workers)
+        _run(chunk, chunks, workers, progress, n)
         return A
     cp = lattice.control_points
     for idx, midx in _general_chunks(lattice, None, symmetric, max_bytes):
@@ -294,6 +305,7 @@ def induced_velocities(
     structured: bool = True,
     max_bytes: int = CHUNK_BYTES,
     workers: int | None = None,
+    progress=None,
 ) -> np.ndarray:
     """Velocities induced at lattice points by circulation columns ``gammas``.
 
@@ -307,7 +319,7 @@ def induced_velocities(
     rows : (m,) int array or None
         Only these panels' points (None: all).
     mach : float
-    symmetric, structured, max_bytes, workers
+    symmetric, structured, max_bytes, workers, progress
         As for :func:`influence_matrix` (``symmetric`` applies only with ``rows`` None).
 
     Returns
@@ -349,7 +361,8 @@ def induced_velocities(
             if mrows is not None:
                 out[pos[mrows]] = acc[:, K:] * _MIRROR
 
-        _run(chunk, _strip_chunks(lattice, at, rows, symmetric, max_bytes), workers)
+        chunks = _strip_chunks(lattice, at, rows, symmetric, max_bytes)
+        _run(chunk, chunks, workers, progress, n)
         return out
     for idx, midx in _general_chunks(lattice, sel, symmetric and all_rows, max_bytes):
         w = horseshoe_components(

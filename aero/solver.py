@@ -88,10 +88,11 @@ import scipy.linalg
 
 from aero.checks import finite_number
 from aero.coefficients import ROWS, AeroCoefficients, Reference
-from aero.errors import FlowConditionError, GeometryError
+from aero.errors import FlowConditionError, GeometryError, ProblemSizeError
 from aero.geometry import Aircraft
 from aero.influence import control_rows, induced_velocities, influence_matrix
 from aero.lattice import Lattice, build_lattice
+from aero.vortex import CHUNK_BYTES
 
 #: Angle-of-attack range [deg] outside which a FlowConditionWarning is issued (linear theory).
 ALPHA_LINEAR_RANGE_DEG = (-5.0, 15.0)
@@ -99,6 +100,15 @@ ALPHA_LINEAR_RANGE_DEG = (-5.0, 15.0)
 SHEAR_VELOCITY_LIMIT = 0.1
 #: Number of angles of attack of the least-squares line C alpha + D (Eq. 10).
 N_FIT = 11
+#: Default memory limit of one lattice solution [bytes] (4 GiB: about 23,000 panels).
+MEMORY_LIMIT_BYTES = 4 * 2**30
+#: A progress bar is shown (on a terminal) for solutions estimated to take longer [s].
+PROGRESS_AFTER_S = 2.0
+# Cost model of one linearisation, fitted to benchmarks/bench_lattice.py --threads 1 on a
+# 2-core x86 machine (docs/performance.md): per kernel evaluation (target x horseshoe,
+# both passes) and per flop-equivalent n^3 of the LU. Rough: within a factor of ~2.
+_S_PER_KERNEL = 8.6e-8
+_S_PER_N3 = 1.8e-11
 
 # Column layout of the unit right-hand sides: uniform onset e_x, e_y, e_z; rotations
 # Omega = e_x, e_y, e_z; gradients G[i, j] = 1 in row-major order (COLUMNS).
@@ -309,6 +319,7 @@ def solve(
     mach: float | None = None,
     U: float = 1.0,
     rho: float = 1.0,
+    memory_limit: float = MEMORY_LIMIT_BYTES,
 ) -> LatticeSolution:
     """Solve the lattice at one full (nonlinear in the controls) flow condition.
 
@@ -330,6 +341,8 @@ def solve(
         Prandtl-Glauert Mach number (None: the aircraft's).
     U : float [m/s], > 0
     rho : float [kg/m^3], > 0
+    memory_limit : float [bytes]
+        See :func:`linearise`.
 
     Returns
     -------
@@ -370,6 +383,7 @@ def solve(
     def onset(points):
         return -U * _u_hat(alpha, beta) + w0 + points @ G.T - np.cross(omega, points)
 
+    _check_size(lattice, memory_limit)
     normals = lattice.deflected_normals(defl)
     A = influence_matrix(lattice, normals, mach=mach)
     rhs = -np.sum(normals * onset(lattice.control_points), axis=1)
@@ -460,6 +474,87 @@ def _solution(lattice, alpha, beta, mach, U, rho, gamma, forces, mid) -> Lattice
     )
 
 
+@dataclass(frozen=True)
+class SolveEstimate:
+    """Estimated peak memory and time of one lattice linearisation (or solve).
+
+    Attributes
+    ----------
+    n_panels : int
+    memory_bytes : float
+        One n x n matrix (8 n^2 bytes), the O(n) unit solutions and the kernel's chunks.
+    seconds : float
+        Rough single-thread time: kernel ~ n^2, LU ~ n^3 (constants in aero.solver).
+    kernel_evaluations : float
+        Targets x horseshoes of the kernel passes (control points and midpoints, halved
+        for a mirror-symmetric lattice).
+    """
+
+    n_panels: int
+    memory_bytes: float
+    seconds: float
+    kernel_evaluations: float
+
+    def describe(self) -> str:
+        """E.g. ``"20000 panels need about 3.2 GB of memory and about 4 min"``."""
+        gb = self.memory_bytes / 1e9
+        t = self.seconds
+        when = f"{t:.0f} s" if t < 120 else f"{t / 60:.0f} min" if t < 7200 else f"{t / 3600:.1f} h"
+        return f"{self.n_panels} panels need about {gb:.2g} GB of memory and about {when}"
+
+
+def estimate_cost(lattice: Lattice) -> SolveEstimate:
+    """Memory and time of :func:`linearise` for ``lattice``, before allocating anything."""
+    n = lattice.n_panels
+    half = 0.5 if lattice.mirror_plane is not None else 1.0
+    evaluations = 2.0 * half * n * n + float(np.count_nonzero(np.any(lattice.control_gains, 0))) * n
+    memory = 8.0 * n * n + 8.0 * 200 * n + 4 * 25 * CHUNK_BYTES
+    seconds = _S_PER_KERNEL * evaluations + _S_PER_N3 * float(n) ** 3
+    return SolveEstimate(n, memory, seconds, evaluations)
+
+
+def _check_size(lattice: Lattice, memory_limit) -> SolveEstimate:
+    est = estimate_cost(lattice)
+    limit = _finite(memory_limit, "memory_limit", "bytes")
+    if est.memory_bytes > limit:
+        raise ProblemSizeError(
+            f"{est.describe()} (limit {limit / 1e9:.3g} GB): use fewer panels (n_span, "
+            "n_chord) or raise the limit (memory_limit)"
+        )
+    return est
+
+
+class _Progress:
+    """A tqdm bar in estimated seconds over the kernel passes and the LU, or nothing."""
+
+    def __init__(self, est: SolveEstimate, progress: bool | None):
+        self.bar = None
+        if progress is False or (progress is None and est.seconds < PROGRESS_AFTER_S):
+            return
+        from tqdm.auto import tqdm  # only when a bar may be shown (import aero stays light)
+
+        self.bar = tqdm(
+            total=est.seconds,
+            desc=f"lattice {est.n_panels} panels",
+            unit="s",
+            disable=None if progress is None else False,  # None: only on a terminal
+            leave=False,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}",
+        )
+
+    def kernel(self, evaluations: int) -> None:
+        if self.bar is not None:
+            self.bar.update(_S_PER_KERNEL * evaluations)
+
+    def lu(self, n: int) -> None:
+        if self.bar is not None:
+            self.bar.update(_S_PER_N3 * float(n) ** 3)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
 def _lattice_digest(lattice: Lattice) -> str:
     """Content hash of every field of ``lattice`` (arrays by their bytes)."""
     h = hashlib.blake2b(digest_size=20)
@@ -478,14 +573,15 @@ def _lattice_digest(lattice: Lattice) -> str:
 
 class _LatticeKey:
     """A lattice as an immutable cache key: equal when the contents are equal. ``workers``
-    (threads of a computation, not a property of the result) takes no part in equality."""
+    and ``progress`` (how a computation runs, not what it gives) take no part in equality."""
 
-    __slots__ = ("lattice", "digest", "workers")
+    __slots__ = ("lattice", "digest", "workers", "progress")
 
-    def __init__(self, lattice: Lattice, workers: int | None = None):
+    def __init__(self, lattice: Lattice, workers: int | None = None, progress=None):
         self.lattice = lattice
         self.digest = _lattice_digest(lattice)
         self.workers = workers
+        self.progress = progress
 
     def __hash__(self) -> int:
         return hash(self.digest)
@@ -597,7 +693,8 @@ LINEARISE_CACHE_SIZE = 8
 
 @functools.lru_cache(maxsize=LINEARISE_CACHE_SIZE)
 def _linearise_cached(key: _LatticeKey, mach: float, deflections: tuple[float, ...]):
-    return _linearise(key.lattice, mach, np.array(deflections, dtype=np.float64), key.workers)
+    defl = np.array(deflections, dtype=np.float64)
+    return _linearise(key.lattice, mach, defl, key.workers, key.progress)
 
 
 def linearise(
@@ -607,6 +704,8 @@ def linearise(
     deflections: Mapping[str, float] | None = None,
     cache: bool = True,
     workers: int | None = None,
+    memory_limit: float = MEMORY_LIMIT_BYTES,
+    progress: bool | None = None,
 ) -> LinearisedLattice:
     """Factor the influence matrix of ``lattice`` once and solve every unit right-hand side.
 
@@ -625,6 +724,12 @@ def linearise(
     workers : int or None
         Threads of the kernel passes (see :func:`aero.influence.influence_matrix`); with
         ``cache`` only the first computation uses it. The results do not depend on it.
+    memory_limit : float [bytes]
+        Refuse (before allocating) a lattice whose estimate (:func:`estimate_cost`)
+        exceeds it; default MEMORY_LIMIT_BYTES.
+    progress : bool or None
+        A progress bar (tqdm, on stderr): None shows one on a terminal when the estimate
+        exceeds PROGRESS_AFTER_S; False never; True always.
 
     Returns
     -------
@@ -634,6 +739,10 @@ def linearise(
     ------
     FlowConditionError
         mach outside [0, 1), an unknown control or a non-finite deflection.
+    ProblemSizeError
+        The estimated memory exceeds ``memory_limit`` (the message gives the estimate).
+    GeometryError
+        The lattice equations are singular (overlapping surfaces).
 
     Examples
     --------
@@ -651,25 +760,39 @@ def linearise(
     mach = lattice.mach if mach is None else mach
     _, _, mach, _ = _check_condition(0.0, 0.0, mach, 1.0)
     defl = _deflection_vector(lattice, deflections)
+    _check_size(lattice, memory_limit)
     if not cache:
-        return _linearise(lattice, mach, defl, workers)
+        return _linearise(lattice, mach, defl, workers, progress)
     # -0.0 and 0.0 are one state
-    key = _LatticeKey(lattice, workers)
+    key = _LatticeKey(lattice, workers, progress)
     return _linearise_cached(key, mach, tuple(float(d) + 0.0 for d in defl))
 
 
 def _linearise(
-    lattice: Lattice, mach: float, deflections: np.ndarray, workers: int | None = None
+    lattice: Lattice,
+    mach: float,
+    deflections: np.ndarray,
+    workers: int | None = None,
+    progress: bool | None = None,
 ) -> LinearisedLattice:
     """Unit solutions of ``lattice`` at control variables ``deflections`` (n_controls,) [rad]:
     the normals and their control derivatives are those of the deflected state."""
+    bar = _Progress(estimate_cost(lattice), progress)
+    try:
+        return _linearise_steps(lattice, mach, deflections, workers, bar)
+    finally:
+        bar.close()
+
+
+def _linearise_steps(lattice, mach, deflections, workers, bar: _Progress) -> LinearisedLattice:
     n = lattice.n_panels
     nc = lattice.n_controls
     normals = lattice.deflected_normals(deflections)
     flap = control_rows(lattice, deflections)
-    A = influence_matrix(lattice, normals, mach=mach, workers=workers)
+    A = influence_matrix(lattice, normals, mach=mach, workers=workers, progress=bar.kernel)
     lu = _factor(lattice, A)
     del A
+    bar.lu(n)
     rhs = -np.einsum("nkc,nc->nk", _unit_onsets(lattice.control_points), normals)
     gamma = scipy.linalg.lu_solve(lu, rhs, trans=1, check_finite=False)
     # control right-hand sides -dn . (e_u + v_ind(Gamma_u)) at the flap control points, for
@@ -684,6 +807,7 @@ def _linearise(
             rows=on_flap,
             mach=mach,
             workers=workers,
+            progress=bar.kernel,
         )
         pos = np.searchsorted(on_flap, np.arange(n))
         for k, (rows, vec) in enumerate(flap):
@@ -692,7 +816,7 @@ def _linearise(
     del lu
     gamma_ctl = gamma_ctl.reshape(n, nc, 3)
     g_all = np.concatenate((gamma, gamma_ctl.reshape(n, 3 * nc)), axis=1)
-    v_all = induced_velocities(lattice, g_all, mach=mach, workers=workers)
+    v_all = induced_velocities(lattice, g_all, mach=mach, workers=workers, progress=bar.kernel)
     return LinearisedLattice(
         lattice=lattice,
         mach=mach,
@@ -803,6 +927,8 @@ def compute_coefficients(
     n_span: int | None = None,
     spacing: str | None = None,
     deflections: Mapping[str, float] | None = None,
+    memory_limit: float = MEMORY_LIMIT_BYTES,
+    progress: bool | None = None,
 ) -> AeroCoefficients:
     """Aerodynamic and wind-shear coefficients of ``aircraft`` (Vicroy 1989, Eqs. 8-11).
 
@@ -816,6 +942,9 @@ def compute_coefficients(
         its fit, rates, alpha/beta and control derivatives, totals), as :func:`solve`
         deflects them (each rotates its panels' normals by gain * delta about the hinge).
         None or an empty mapping: all controls at zero.
+    memory_limit, progress
+        See :func:`linearise`: a fine mesh past the limit is refused before allocating,
+        with the estimate in the message; long solutions show a progress bar.
     mach : float or None
         Prandtl-Glauert Mach number (None: ``aircraft.mach``).
     alpha_fit_deg : (float, float) [deg]
@@ -837,6 +966,8 @@ def compute_coefficients(
     FlowConditionError
         NaN inputs, |beta| >= 90 deg, mach outside [0, 1), a bad fitting range, an
         unknown control name in ``deflections``.
+    ProblemSizeError
+        The lattice's estimated memory exceeds ``memory_limit``.
 
     Warns
     -----
@@ -867,7 +998,9 @@ def compute_coefficients(
     alpha, beta, mach, _ = _check_condition(alpha, beta, mach, 1.0)
     _check_fit_range(alpha_fit_deg)
     lattice = build_lattice(aircraft, n_chord=n_chord, n_span=n_span, spacing=spacing)
-    lin = linearise(lattice, mach=mach, deflections=deflections)
+    lin = linearise(
+        lattice, mach=mach, deflections=deflections, memory_limit=memory_limit, progress=progress
+    )
     return lin.coefficients(alpha=alpha, beta=beta, alpha_fit_deg=alpha_fit_deg)
 
 
