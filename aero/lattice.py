@@ -61,7 +61,7 @@ import numpy as np
 
 from aero.checks import frozen_array
 from aero.coefficients import Reference
-from aero.errors import GeometryError
+from aero.errors import GeometryError, ProblemSizeError
 from aero.geometry import COINCIDENT_TOL, Aircraft, Surface
 
 #: Vortex core radius as a fraction of the reference span (see aero.vortex).
@@ -401,6 +401,30 @@ class StripLayout:
         )
 
 
+#: Most panels a lattice is built with (its matrix would need 8 TB; the solver's memory
+#: limit refuses far fewer, see aero.solver.estimate_cost): guards the building itself.
+MAX_PANELS = 1_000_000
+
+
+def _check_panel_count(aircraft: Aircraft, n_chord, n_span) -> None:
+    total = 0
+    for s in aircraft.surfaces:
+        nc = int(n_chord) if n_chord is not None else s.n_chord
+        if n_span is not None:
+            ns = int(n_span)
+        elif s.n_span is not None:
+            ns = s.n_span
+        else:
+            ns = sum(int(sec.n_span) for sec in s.sections[:-1])
+        total += nc * ns * (2 if s.y_duplicate is not None else 1)
+    if total > MAX_PANELS:
+        raise ProblemSizeError(
+            f"the lattice would have {total} panels, more than {MAX_PANELS} (its matrix "
+            f"alone would need {8.0 * min(total, 10**150) ** 2 / 1e12:.3g} TB): use fewer panels "
+            "(n_span, n_chord)"
+        )
+
+
 def _check_overlaps(cp: np.ndarray, surf: np.ndarray, aircraft: Aircraft) -> None:
     """Refuse panels at the same place (a duplicated or overlapping surface makes the
     influence matrix singular), naming the surfaces."""
@@ -564,6 +588,7 @@ def build_lattice(
             )
         space_override = SPACING_CODES[spacing]
 
+    _check_panel_count(aircraft, n_chord, n_span)
     names = aircraft.control_names
     r_ref = aircraft.r_ref
     x_hat = np.array([1.0, 0.0, 0.0])

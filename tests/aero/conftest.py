@@ -105,3 +105,21 @@ def make_wing():
 def make_wing_tail():
     """Factory of the wing + tail (+ fin) configuration (see :func:`wing_tail`)."""
     return wing_tail
+
+
+# Property-based tests (hypothesis): a fixed, fast, deterministic profile by default (CI),
+# a long randomised one for maintainers: pytest tests/aero --hypothesis-profile=long
+# (see docs/validation notes in tests/aero/test_avl_fuzz.py).
+from hypothesis import HealthCheck, settings  # noqa: E402
+
+settings.register_profile(
+    "ci",
+    max_examples=150,
+    derandomize=True,  # the same examples on every run
+    deadline=None,  # timings are not tests (the machine is shared)
+    database=None,  # nothing written to the checkout
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.register_profile("long", max_examples=20_000, deadline=None)
+if settings.get_current_profile_name() == "default":  # not chosen on the command line
+    settings.load_profile("ci")

@@ -84,3 +84,11 @@ def test_progress_bar_can_be_forced_and_switched_off(make_wing_tail, capsys):
     err = capsys.readouterr().err
     # the bar (on stderr, never stdout) is drawn, then cleared when done (leave=False)
     assert err.startswith(f"\rlattice {lat.n_panels} panels:") and err.endswith("\r")
+
+
+def test_an_absurd_panel_count_is_refused_before_building(make_wing_tail):
+    from aero.lattice import MAX_PANELS
+
+    ac = make_wing_tail(n_chord=2, n_span=4)
+    with pytest.raises(ProblemSizeError, match=f"more than {MAX_PANELS}"):
+        build_lattice(ac, n_span=10**300)  # an AVL file may well say Nspan 1e300
