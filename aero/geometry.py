@@ -25,6 +25,9 @@ from aero.errors import GeometryError
 
 #: Tolerance below which two section leading edges count as coincident [m].
 COINCIDENT_TOL = 1e-9
+#: Largest length of an airplane's geometry [m] (coordinates, chords, spans): beyond it
+#: the numbers are not an airplane (and squares of them overflow).
+MAX_LENGTH = 1e5
 
 
 def _vector3(value, name: str) -> np.ndarray:
@@ -33,6 +36,10 @@ def _vector3(value, name: str) -> np.ndarray:
         raise GeometryError(f"{name} must have 3 components (x, y, z), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise GeometryError(f"{name} must be finite, got {arr.tolist()}")
+    if np.any(np.abs(arr) > MAX_LENGTH):
+        raise GeometryError(
+            f"{name} must lie within {MAX_LENGTH:g} m of the origin, got {arr.tolist()}"
+        )
     arr.setflags(write=False)
     return arr
 
@@ -115,8 +122,8 @@ class Section:
             self, "leading_edge", _vector3(self.leading_edge, "section leading_edge [m]")
         )
         chord = _finite(self.chord, "section chord", "m")
-        if chord <= 0.0:
-            raise GeometryError(f"section chord must be > 0 m, got {chord} m")
+        if not 0.0 < chord <= MAX_LENGTH:
+            raise GeometryError(f"section chord must be in (0, {MAX_LENGTH:g}] m, got {chord} m")
         object.__setattr__(self, "chord", chord)
         object.__setattr__(self, "incidence", _finite(self.incidence, "section incidence", "rad"))
         if self.naca is not None:
@@ -246,10 +253,14 @@ class Aircraft:
         object.__setattr__(self, "surfaces", tuple(self.surfaces))
         if not self.surfaces:
             raise GeometryError(f"aircraft {self.name!r} has no surfaces")
-        for label, unit in (("S_ref", "m^2"), ("c_ref", "m"), ("b_ref", "m")):
+        for label, unit, top in (
+            ("S_ref", "m^2", MAX_LENGTH**2),
+            ("c_ref", "m", MAX_LENGTH),
+            ("b_ref", "m", MAX_LENGTH),
+        ):
             value = _finite(getattr(self, label), label, unit)
-            if value <= 0.0:
-                raise GeometryError(f"{label} must be > 0 {unit}, got {value} {unit}")
+            if not 0.0 < value <= top:
+                raise GeometryError(f"{label} must be in (0, {top:g}] {unit}, got {value} {unit}")
             object.__setattr__(self, label, value)
         object.__setattr__(self, "r_ref", _vector3(self.r_ref, "r_ref [m]"))
         mach = _finite(self.mach, "mach", "-")

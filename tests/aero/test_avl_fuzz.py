@@ -157,3 +157,11 @@ def test_encodings(tmp_path_factory, text, encoding, extra, in_comment):
             assert outcome == "ok"  # UTF-8 (or pure ASCII) is always read
     if encoding.startswith(("utf-16", "utf-32")):
         assert outcome == "error"  # refused with a message, not decoded as garbage
+
+
+def test_found_by_the_long_profile_a_coordinate_of_1e308():
+    """A section at y = 1e308 m (finite) overflowed in the geometry checks (RuntimeWarning,
+    then inf): lengths beyond aero.geometry.MAX_LENGTH are refused."""
+    text = TEXTS[2].replace("SECTION\n0.0   0.0   0.0   7.0", "SECTION\n0.0   1e308   0.0   7.0")
+    assert text != TEXTS[2]
+    assert check(text) == "error"
