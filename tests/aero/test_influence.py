@@ -231,3 +231,30 @@ def test_memory_is_one_influence_matrix_plus_chunks(make_wing_tail):
     # most 4 threads): a second n x n array would add 9.3 MB and fail this
     budget = 8 * n * n + 8 * 200 * n + 4 * 25 * CHUNK_BYTES
     assert peak < budget, (peak / 2**20, budget / 2**20)
+
+
+def test_solution_under_compressibility_away_from_zero_alpha_from_closed_forms(lattices):
+    """The whole solve at M = 0.6, alpha = 8 deg, beta = 5 deg, rebuilt here from the
+    single-filament closed forms: the induced x velocity (divided by beta_PG) enters the
+    forces through V x l, which at alpha = 0 of a flat wing hardly shows."""
+    lat = lattices["with fin"]
+    mach, alpha, beta = 0.6, np.radians(8.0), np.radians(5.0)
+    u_hat = np.array([np.cos(alpha) * np.cos(beta), np.sin(beta), np.sin(alpha) * np.cos(beta)])
+    A = np.einsum("ijc,ic->ij", reference_velocity(lat, lat.control_points, mach=mach), lat.normals)
+    gamma = np.linalg.solve(A, lat.normals @ u_hat)  # n . (-u_hat + v) = 0
+    w_mid = reference_velocity(lat, lat.bound_midpoints, mach=mach, skip_own=True)
+    V = -u_hat + np.einsum("ijc,j->ic", w_mid, gamma)
+    F = np.sum(gamma[:, None] * np.cross(V, lat.bound_vectors), axis=0)
+    q_s = 0.5 * lat.reference.S
+    C_L = F @ np.array([np.sin(alpha), 0.0, -np.cos(alpha)]) / q_s
+    C_D = -(F @ u_hat) / q_s
+    s = solve(lat, alpha=alpha, beta=beta, mach=mach)
+    # the same equations solved twice: round-off times cond(A) ~1e-13; allow 1e-10
+    np.testing.assert_allclose([s.coefficient("C_L"), s.coefficient("C_D")], [C_L, C_D], rtol=1e-10)
+    # and the x velocity matters here: without its 1/beta_PG the drag moves by ~2e-3 of
+    # itself, 10^7 times the tolerance above
+    w_bad = w_mid.copy()
+    w_bad[..., 0] *= np.sqrt(1 - mach**2)
+    v_bad = -u_hat + np.einsum("ijc,j->ic", w_bad, gamma)
+    f_bad = np.sum(gamma[:, None] * np.cross(v_bad, lat.bound_vectors), axis=0)
+    assert abs(-(f_bad @ u_hat) / q_s - C_D) > 1e-3 * abs(C_D)

@@ -290,3 +290,37 @@ def test_cambered_normals_are_perpendicular_to_the_mean_line(naca):
     assert np.all(lat.normals[:, 2] < -0.98)
     assert np.all(np.abs(lat.normals[:, 1]) < 1e-15)  # flat wing: no lateral tilt
     assert np.ptp(slope) > 0.1  # the camber is really there (front up, back down)
+
+
+def test_hinge_chord_fraction_varying_along_the_span():
+    """A flap hinged at 50 % chord at the root and 90 % at the tip of a rectangular wing
+    (chord 1 m, half span 4 m, 10 equal strips, 10 equal chordwise panels): by hand, the
+    strip centred at y has its hinge at 0.5 + 0.4 y / 4 of the chord, the panels whose
+    3/4-chord point lies aft of it are on the flap, and the hinge axis runs from
+    (0.5, 0, 0) to (0.9, 4, 0) in geometry axes (x aft), i.e. from root to tip."""
+    root, tip = Control("flap", x_hinge=0.5), Control("flap", x_hinge=0.9)
+    wing = Surface(
+        name="wing",
+        sections=(
+            Section([0, 0, 0], 1.0, controls=(root,)),
+            Section([0, 4, 0], 1.0, controls=(tip,)),
+        ),
+        n_chord=10,
+        c_space=0.0,
+        n_span=10,
+        s_space=0.0,
+    )
+    lat = build_lattice(Aircraft("w", (wing,), S_ref=4.0, c_ref=1.0, b_ref=4.0))
+    on = lat.control_gains[0] != 0.0
+    x_cp = (np.arange(10) + 0.75) / 10  # chord fractions of the control points
+    for strip in range(10):
+        y_mid = 0.4 * (strip + 0.5)
+        x_h = 0.5 + 0.4 * y_mid / 4.0
+        rows = np.nonzero(lat.strip_index == strip)[0]
+        np.testing.assert_array_equal(on[rows], x_cp > x_h, err_msg=f"strip {strip}")
+    # the 10 strips go from 5 flap panels at the root (hinge 0.52) to 1 at the tip (0.88)
+    assert on[lat.strip_index == 0].sum() == 5 and on[lat.strip_index == 9].sum() == 1
+    # body axes: geometry x aft -> body x forward, so the axis (0.4, 4, 0) becomes
+    # (-0.4, 4, 0)/|.|; a normalised hand vector, round-off ~1e-16
+    h = np.array([-0.4, 4.0, 0.0]) / np.hypot(0.4, 4.0)
+    np.testing.assert_allclose(lat.control_hinges[0][on], np.tile(h, (on.sum(), 1)), atol=1e-15)

@@ -505,3 +505,17 @@ def test_body_to_stability_takes_the_velocity_to_the_stability_x_axis():
     np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-15)
     # a proper rotation: det = cos^2 + sin^2 = 1 up to the same round-off
     assert np.linalg.det(R) == pytest.approx(1.0, rel=1e-14)
+
+
+@pytest.mark.parametrize("V", [0.0, -70.0, float("nan"), float("inf"), [70.0, 0.0]])
+def test_increments_refuse_a_non_positive_or_non_finite_airspeed(make_wing, V):
+    c = compute_coefficients(make_wing(6.0, 1.0, n_chord=1, n_span=2), alpha=0.0)
+    G = np.zeros((3, 3))
+    G[2, 1] = 0.01
+    with pytest.raises(FlowConditionError, match=r"airspeed V must be finite and > 0 m/s"):
+        c.increments(G, V=V, alpha=0.0)
+    # and a valid airspeed gives Eq. 11 by hand: dC_l = C_l_w_y * w_y * b / (2 V)
+    dC = c.increments(G, V=70.0, alpha=0.0)
+    assert dC[ROW["C_l"]] == pytest.approx(
+        c.shear_at(0.0)[ROW["C_l"], IDX["w_y"]] * 0.01 * 6.0 / 140.0
+    )
