@@ -406,6 +406,7 @@ class CFGriddedWind(WindField):
     x: np.ndarray
     y: np.ndarray
     z: np.ndarray
+    _chunk_points = None  # one evaluation, one block read (see WindField)
     _components: tuple = field(repr=False)
     _dims: tuple = field(repr=False)
     _flip: tuple = field(repr=False)

@@ -421,9 +421,23 @@ def _phi(m: np.ndarray, m1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     ``m >= 0.2`` and the Taylor series below (where ``F ~ pi m^2 / 32`` would lose
     digits to cancellation).
     """
-    phi = np.empty_like(m)
-    d1 = np.empty_like(m)
-    d2 = np.empty_like(m)
+    # Closed forms everywhere (no gather/scatter of the large majority), then the series
+    # written over the few points below m = 0.2 (on the axis 1/m is infinite: the closed
+    # forms give inf or nan there, and the series replaces them).
+    with np.errstate(divide="ignore", invalid="ignore"):
+        K = ellipkm1(m1)
+        E = ellipe(m)
+        m1_k = m1 * K
+        F = (1.0 - 0.5 * m) * K - E
+        inv = 1.0 / m
+        inv2 = inv * inv
+        quarter = 0.25 / m1
+        f1 = (E - m1_k) * quarter
+        f2 = (E - 0.5 * m1_k) * (quarter / m1)
+        f_over_m = F * inv
+        phi = f_over_m * inv
+        d1 = (f1 - 2.0 * f_over_m) * inv2
+        d2 = (f2 - (4.0 * f1 - 6.0 * f_over_m) * inv) * inv2
     small = m < _M_SERIES
     if np.any(small):
         ms = m[small]
@@ -435,18 +449,6 @@ def _phi(m: np.ndarray, m1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
             a1 = a1 * ms + a0
             a0 = a0 * ms + _PHI_SERIES[j]
         phi[small], d1[small], d2[small] = a0, a1, a2
-    big = ~small
-    if np.any(big):
-        mb, mc = m[big], m1[big]
-        K = ellipkm1(mc)
-        E = ellipe(mb)
-        F = (1.0 - 0.5 * mb) * K - E
-        f1 = (E - mc * K) / (4.0 * mc)
-        f2 = (E - 0.5 * mc * K) / (4.0 * mc * mc)
-        inv = 1.0 / mb
-        phi[big] = F * inv * inv
-        d1[big] = (f1 - 2.0 * F * inv) * inv * inv
-        d2[big] = (f2 - 4.0 * f1 * inv + 6.0 * F * inv * inv) * inv * inv
     return phi, d1, d2
 
 

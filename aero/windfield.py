@@ -113,6 +113,11 @@ class WindField(abc.ABC):
 
     #: True when the field does not depend on time.
     is_steady: bool = True
+    #: Points evaluated per block (None: all at once). The analytic models make dozens of
+    #: temporaries per point; blocks that fit the cache are about twice as fast as one
+    #: pass over 10^6 points (benchmarks/bench_wind.py). A lazy gridded field sets None,
+    #: so that one evaluation reads one block of the file.
+    _chunk_points: int | None = 16384
 
     @abc.abstractmethod
     def _evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -155,12 +160,23 @@ class WindField(abc.ABC):
             outside the grid.
         """
         pts, lead = _points(points_e)
-        if self.is_steady:
-            _times(t, lead)  # validated even when unused
-            vel, grad = self._evaluate(pts)
+        times = _times(t, lead)  # validated even when unused
+        n = pts.shape[0]
+        step = self._chunk_points
+        if step is None or n <= step:
+            vel, grad = self._blocks(pts, times)
         else:
-            vel, grad = self._evaluate_at(pts, _times(t, lead))
+            vel = np.empty((n, 3))
+            grad = np.empty((n, 3, 3))
+            for i in range(0, n, step):
+                tt = times if np.ndim(times) == 0 else times[i : i + step]
+                vel[i : i + step], grad[i : i + step] = self._blocks(pts[i : i + step], tt)
         return vel.reshape(lead + (3,)), grad.reshape(lead + (3, 3))
+
+    def _blocks(self, pts, times):
+        if self.is_steady:
+            return self._evaluate(pts)
+        return self._evaluate_at(pts, times)
 
     def velocity(self, points_e, t=0.0) -> np.ndarray:
         """Wind velocity ``(..., 3)`` [m/s] at NED points ``(..., 3)`` [m] (see evaluate)."""
