@@ -133,6 +133,27 @@ def _vicroy():
     return wind, params, text + _SURROGATE
 
 
+def _vicroy_refit():
+    params = {
+        "u_m": (5.1, "m/s", _FIT),
+        "r_p": (143.0, "m", _FIT),
+        "z_m": (101.0, "m", _FIT),
+        "alpha": (1.26, "-", _FIT),
+        "c1": (-0.15, "-", "R"),
+        "c2": (-3.2175, "-", "R"),
+        "crossing_height": (179.0, "m", _FIT),
+    }
+    wind = Vicroy(u_m=5.1, r_p=143.0, z_m=101.0, alpha=1.26, c1=-0.15, c2=-3.2175)
+    text = (
+        "Vicroy (1991) analytic microburst refitted with all five numbers free "
+        "(benchmarks/fit_vicroy_preset.py): alpha 1.26 puts the updraft ring at 0.21 of the "
+        "core's downdraft (0.76 for the reference fit's alpha 2.9), so the alpha change "
+        "is -12.9..+2.8 deg like the paper's, with TAS 130.7-149.2 kt and body shears "
+        "-0.129..+0.141 1/s; a narrow cell (r_p 143 m) crossed low (179 m). "
+    )
+    return wind, params, text + _SURROGATE
+
+
 def _ring_fields():
     params = {
         "Gamma": (1.05e4, "m^2/s", _FIT),
@@ -357,6 +378,7 @@ _BUILDERS = {
     "vicroy": ("paper surrogate", _vicroy),
     "paper-ranges": ("paper surrogate", _paper_ranges),
     "oseguera-bowles": ("paper surrogate", _oseguera_bowles),
+    "vicroy-refit": ("paper surrogate", _vicroy_refit),
     "elliptical": ("non-axisymmetric", _elliptical),
     "translating-crosswind": ("non-axisymmetric", _translating_crosswind),
     "cluster": ("non-axisymmetric", _cluster),

@@ -348,3 +348,27 @@ def test_paper_ranges_preset_meets_the_papers_ranges():
     # shears within 0.002 1/s.
     assert tas == pytest.approx((128.7, 147.0), abs=1.0)
     assert shear == pytest.approx((-0.126, 0.149), abs=0.002)
+
+
+def test_vicroy_refit_meets_the_papers_ranges_with_a_weak_updraft():
+    # The paper (Vicroy 1989, text beside Fig. 5): TAS 130-148 kt, body shears
+    # -0.12..+0.15 1/s, alpha change -13..+3 deg (aerodynamic sign). A five-parameter
+    # least-squares compromise (benchmarks/fit_vicroy_preset.py) on six ends; tolerances
+    # are its residuals rounded up: 1.3 kt, 0.01 1/s, 0.3 deg.
+    tas, shear, dalpha = _path_ranges(get_preset("vicroy-refit"))
+    assert tas == pytest.approx((130.0, 148.0), abs=1.3)
+    assert shear == pytest.approx((-0.12, 0.15), abs=0.01)
+    assert dalpha == pytest.approx((-13.0, 3.0), abs=0.3)
+    # why it works: the ring updraft relative to the core downdraft, found numerically
+    # from the radial shape (1 - s/2) exp(-s/(2 alpha)), against -alpha exp(-1 - 1/alpha)
+    from scipy.optimize import minimize_scalar
+
+    for alpha in (1.26, 2.9):
+        best = minimize_scalar(
+            lambda s, a=alpha: (1 - s / 2) * math.exp(-s / (2 * a)),
+            bounds=(2, 40),
+            method="bounded",
+        )
+        # bounded Brent to ~1e-5 in s; the value is flat at the minimum: 1e-8
+        assert best.fun == pytest.approx(-alpha * math.exp(-1 - 1 / alpha), abs=1e-8)
+    assert 1.26 * math.exp(-1 - 1 / 1.26) == pytest.approx(0.21, abs=0.005)
