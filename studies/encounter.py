@@ -879,3 +879,114 @@ def run_encounter(
         aircraft=aircraft,
         coefficients=coefficients,
     )
+
+
+# ---------------------------------------------------------------------------------------
+# roll and elevator on one track, for several fields
+
+
+#: Authorities below this [%] are round-off (an axisymmetric field on its axis gives
+#: about 1e-14 % of roll), reported as zero by the figures and the closest-case search.
+ROUND_OFF_PCT = 1e-9
+
+
+@dataclass(frozen=True)
+class TrackAuthority:
+    """Peak roll and elevator authority and the F-factor on one track through one field.
+
+    Attributes
+    ----------
+    preset : str
+    category : str
+        The preset's category (``aero.presets.CATEGORIES``).
+    lateral_offset : float [m]
+    peak_roll_pct, peak_elevator_pct : float [%]
+        The paper's measures (Figs. 6-7), both on this same track.
+    peak_f_factor, peak_f_factor_1km : float [-]
+    """
+
+    preset: str
+    category: str
+    lateral_offset: float
+    peak_roll_pct: float
+    peak_elevator_pct: float
+    peak_f_factor: float
+    peak_f_factor_1km: float
+
+    @property
+    def distance_to_paper(self) -> float:
+        """``max(|ln(roll/9)|, |ln(elevator/21)|)``: the larger factor by which either
+        peak misses the paper's (inf when a peak is zero)."""
+        with np.errstate(divide="ignore"):
+            r = (
+                abs(math.log(self.peak_roll_pct / PAPER_PEAK_ROLL_PCT))
+                if self.peak_roll_pct > 0
+                else math.inf
+            )
+            e = (
+                abs(math.log(self.peak_elevator_pct / PAPER_PEAK_ELEVATOR_PCT))
+                if self.peak_elevator_pct > 0
+                else math.inf
+            )
+        return max(r, e)
+
+
+def track_authorities(
+    coefficients: AeroCoefficients,
+    presets,
+    *,
+    lateral_offset: float = 0.0,
+    spacing: float = 10.0,
+) -> tuple[TrackAuthority, ...]:
+    """Fly each preset's path at one lateral offset; roll and elevator on that one track.
+
+    Parameters
+    ----------
+    coefficients : AeroCoefficients
+        Shear and control coefficients (``studies.allocation.control_set`` takes the
+        control powers from them).
+    presets : iterable of str
+        Names of ``aero.wind.PRESETS``.
+    lateral_offset : float [m], keyword, default 0 (the paper's centreline track)
+    spacing : float [m], keyword, default 10
+
+    Returns
+    -------
+    tuple of TrackAuthority, in the order given
+    """
+    from aero.wind import get_preset
+
+    controls = control_set(coefficients)
+    rows = []
+    for name in presets:
+        p = get_preset(name)
+        path = GlidePath(
+            crossing_height=p.crossing_height,
+            spacing=spacing,
+            lateral_offset=lateral_offset,
+            start=p.window[0],
+            end=p.window[1],
+        )
+        res = compute_encounter(p.field, coefficients, path=path)
+        auth = paper_authority(moment_increments(res.increments), controls)
+        rows.append(
+            TrackAuthority(
+                preset=name,
+                category=p.category,
+                lateral_offset=float(lateral_offset),
+                peak_roll_pct=auth.peak_roll_pct,
+                peak_elevator_pct=auth.peak_elevator_pct,
+                peak_f_factor=res.peak_f_factor,
+                peak_f_factor_1km=res.peak_f_factor_1km,
+            )
+        )
+    return tuple(rows)
+
+
+def closest_to_paper(rows) -> TrackAuthority:
+    """The row whose roll and elevator peaks, on its one track, miss the paper's 9 % and
+    21 % by the smallest factor (:attr:`TrackAuthority.distance_to_paper`)."""
+    rows = tuple(rows)
+    if not rows:
+        raise StudyError("closest_to_paper needs at least one track")
+    return min(rows, key=lambda r: r.distance_to_paper)

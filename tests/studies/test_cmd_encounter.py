@@ -451,3 +451,27 @@ def test_cli_bad_wind_file_exits_2(stand_in_solver, capsys, argv, message, tmp_p
     assert main(["encounter", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("windshear: error:") and message in err and err.count("\n") == 1
+
+
+def test_roll_and_elevator_on_one_track(stand_in_solver):
+    from studies.encounter import closest_to_paper, run_encounter, track_authorities
+
+    coeffs = stand_in_coefficients(math.radians(3.0))
+    names = ("vicroy", "elliptical", "cluster", "tilted-ring", "translating-crosswind")
+    rows = track_authorities(coeffs, names, spacing=50.0)
+    by_name = {r.preset: r for r in rows}
+    # each row is one run_encounter on the same track: both peaks from that run
+    for name in ("vicroy", "elliptical"):
+        study = run_encounter(preset=name, spacing=50.0, coefficients=coeffs)
+        assert by_name[name].peak_roll_pct == study.authority.peak_roll_pct
+        assert by_name[name].peak_elevator_pct == study.authority.peak_elevator_pct
+        assert by_name[name].peak_f_factor == study.result.peak_f_factor
+    # on its axis the axisymmetric field rolls nothing (symmetric airplane; rounding of
+    # a zero lateral gradient only), every non-axisymmetric case does
+    assert by_name["vicroy"].peak_roll_pct < 1e-9
+    assert by_name["vicroy"].distance_to_paper == math.inf
+    for name in names[1:]:
+        assert by_name[name].peak_roll_pct > 1e-3, name
+    best = closest_to_paper(rows)
+    assert best.distance_to_paper == min(r.distance_to_paper for r in rows)
+    assert best.category == "non-axisymmetric"
