@@ -140,7 +140,8 @@ def _format(summary: dict) -> str:
 
 #: Files of ``--out``.
 OUT_FILES = tuple(
-    f"encounter_{s}.png" for s in ("path", "air_data", "moments", "authority", "allocation")
+    f"encounter_{s}.png"
+    for s in ("path", "air_data", "moments", "authority", "allocation", "f_factor")
 ) + ("encounter.csv",)
 
 
@@ -162,6 +163,7 @@ def write_outputs(study, out) -> list[Path]:
         fe.figure_increments(study.result),
         fe.figure_authority(study.authority, study.result),
         fe.figure_allocation(study.allocation, study.result),
+        fe.figure_f_factor(study.result),
     )
     columns, rows = study.table()
     buf = io.StringIO(newline="")

@@ -200,7 +200,8 @@ def test_cli_text_and_out_dir(stand_in_solver, capsys, tmp_path):
     assert "peak elevator authority" in text and "paper" in text
     pngs = sorted(p.name for p in (tmp_path / "enc").glob("*.png"))
     assert pngs == sorted(
-        f"encounter_{s}.png" for s in ("path", "air_data", "moments", "authority", "allocation")
+        f"encounter_{s}.png"
+        for s in ("path", "air_data", "moments", "authority", "allocation", "f_factor")
     )
     with open(tmp_path / "enc" / "encounter.csv") as fh:
         rows = list(csv.reader(fh))
@@ -475,3 +476,24 @@ def test_roll_and_elevator_on_one_track(stand_in_solver):
     best = closest_to_paper(rows)
     assert best.distance_to_paper == min(r.distance_to_paper for r in rows)
     assert best.category == "non-axisymmetric"
+
+
+def test_fig5_on_the_axis_shows_round_off_as_zero_and_the_f_factor_figure(stand_in_solver):
+    from studies.encounter import run_encounter
+    from studies.report.figures import encounter as fe
+
+    r = run_encounter(spacing=100.0).result  # vicroy, through the axis
+    lateral = np.abs(r.increments[:, ROWS.index("C_l")]).max()
+    assert lateral < 1e-12 * np.abs(r.increments[:, ROWS.index("C_m")]).max()
+    fig = fe.figure_increments(r)
+    roll_ax, pitch_ax, yaw_ax = fig.axes
+    for ax in (roll_ax, yaw_ax):
+        assert np.all(ax.lines[0].get_ydata() == 0.0)
+        assert any("round-off" in t.get_text() for t in ax.texts)
+    np.testing.assert_array_equal(pitch_ax.lines[0].get_ydata(), r.increments[:, ROWS.index("C_m")])
+    assert not pitch_ax.texts
+    fig = fe.figure_f_factor(r)
+    (ax,) = fig.axes
+    np.testing.assert_array_equal(ax.lines[0].get_ydata(), r.f_factor)
+    np.testing.assert_array_equal(ax.lines[1].get_ydata(), r.f_factor_1km)
+    assert ax.lines[2].get_ydata()[0] == 0.105

@@ -124,17 +124,88 @@ def figure_air_data(result: EncounterResult) -> Figure:
     return fig
 
 
+#: A moment change whose peak is below this fraction of the largest moment change on the
+#: path is round-off (on the axis of an axisymmetric field the lateral ones are ~1e-19
+#: against ~1e-2): it is drawn as zero and labelled, not plotted as a signal.
+ROUND_OFF_FRACTION = 1e-9
+
+
 def figure_increments(result: EncounterResult) -> Figure:
-    """Rolling, pitching and yawing moment changes along the path (Fig. 5a-c)."""
+    """Rolling, pitching and yawing moment changes along the path (Fig. 5a-c).
+
+    A moment whose peak is below ``ROUND_OFF_FRACTION`` of the largest of the three is
+    drawn as zero with a note giving its peak (round-off, not a signal).
+    """
     _check(result, EncounterResult, "result")
     fig = Figure(figsize=(8.0, 7.0), layout="constrained")
     axs = fig.subplots(3, 1, sharex=True)
-    for ax, (name, row, word) in zip(axs, _MOMENTS, strict=True):
-        ax.plot(result.s, result.increments[:, row])
+    peaks = [float(np.abs(result.increments[:, row]).max()) for _, row, _ in _MOMENTS]
+    largest = max(peaks)
+    for ax, (name, row, word), peak in zip(axs, _MOMENTS, peaks, strict=True):
+        if peak <= ROUND_OFF_FRACTION * largest:
+            ax.plot(result.s, np.zeros_like(result.s))
+            ax.text(
+                0.5,
+                0.5,
+                f"zero to round-off (peak |d{name}| = {peak:.1e}): no lateral gradient on "
+                "this track",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                fontsize="small",
+            )
+            ax.set_ylim(-1.0, 1.0)
+        else:
+            ax.plot(result.s, result.increments[:, row])
         ax.axhline(0.0, color="0.7", lw=0.8)
         ax.set_ylabel(f"d{name}")
         ax.set_title(f"change in {word}-moment coefficient", fontsize="medium")
     axs[-1].set_xlabel("distance along track [m]")
+    return fig
+
+
+def figure_f_factor(result: EncounterResult) -> Figure:
+    """The F-factor along the path, its 1-km average and the alert threshold."""
+    from aero.hazard import F_FACTOR_ALERT
+
+    _check(result, EncounterResult, "result")
+    fig = Figure(figsize=(8.0, 3.8), layout="constrained")
+    ax = fig.add_subplot()
+    ax.plot(result.s, result.f_factor, label="F-factor")
+    ax.plot(result.s, result.f_factor_1km, label="1-km average")
+    ax.axhline(
+        F_FACTOR_ALERT,
+        ls="--",
+        color="C3",
+        label=f"alert {F_FACTOR_ALERT:g} (TSO-C117a, secondary sources [R])",
+    )
+    ax.axhline(0.0, color="0.7", lw=0.8)
+    ax.set_xlabel("distance along track [m]")
+    ax.set_ylabel("F = (dW_x/dt)/g - w/V")
+    ax.set_title("Wind-shear hazard index along the path")
+    ax.legend(fontsize="small")
+    return fig
+
+
+def figure_offset_envelope(offsets, roll_pct, elevator_pct, *, chosen=None) -> Figure:
+    """Peak roll and elevator authority against the track's lateral offset.
+
+    Each offset is one track: both curves at an offset come from the same track. This is
+    an envelope over tracks the paper did not fly (its track is offset 0).
+    """
+    offsets = np.asarray(offsets, dtype=float)
+    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
+    ax = fig.add_subplot()
+    ax.plot(offsets, roll_pct, "o-", ms=3, label="peak roll authority")
+    ax.plot(offsets, elevator_pct, "s-", ms=3, label="peak elevator authority")
+    ax.axhline(PAPER_PEAK_ROLL_PCT, ls="--", color="C0", lw=0.8, label="paper: roll 9 %")
+    ax.axhline(PAPER_PEAK_ELEVATOR_PCT, ls="--", color="C1", lw=0.8, label="paper: elevator 21 %")
+    if chosen is not None:
+        ax.axvline(chosen, color="0.5", lw=0.8)
+    ax.set_xlabel("lateral offset of the track from the microburst axis [m]")
+    ax.set_ylabel("% of control authority")
+    ax.set_title("Offset envelope (not the paper's track, which is at offset 0)")
+    ax.legend(fontsize=8)
     return fig
 
 
