@@ -67,21 +67,13 @@ def _encounter_paths(options, shared, aircraft):
 
 
 def _offset_figure(peaks, worst):
-    from matplotlib.figure import Figure
+    from studies.report.figures.encounter import figure_offset_envelope
 
-    from studies.encounter import PAPER_PEAK_ELEVATOR_PCT, PAPER_PEAK_ROLL_PCT
+    return figure_offset_envelope(peaks[:, 0], peaks[:, 1], peaks[:, 2], chosen=worst)
 
-    fig = Figure(figsize=(7, 4), layout="constrained")
-    ax = fig.subplots()
-    ax.plot(peaks[:, 0], peaks[:, 1], "o-", ms=3, label="peak roll authority")
-    ax.plot(peaks[:, 0], peaks[:, 2], "s-", ms=3, label="peak elevator authority")
-    ax.axhline(PAPER_PEAK_ROLL_PCT, ls="--", color="C0", lw=0.8, label="paper: roll 9 %")
-    ax.axhline(PAPER_PEAK_ELEVATOR_PCT, ls="--", color="C1", lw=0.8, label="paper: elevator 21 %")
-    ax.axvline(worst, color="0.5", lw=0.8)
-    ax.set_xlabel("lateral offset of the track from the microburst axis [m]")
-    ax.set_ylabel("% of control authority")
-    ax.legend(fontsize=8)
-    return fig
+
+#: The non-axisymmetric presets flown on the paper's centreline track.
+NON_AXISYMMETRIC = ("elliptical", "translating-crosswind", "cluster", "tilted-ring")
 
 
 def _control_notes(controls) -> tuple[str, ...]:
@@ -114,6 +106,7 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
         figure_air_data,
         figure_allocation,
         figure_authority,
+        figure_f_factor,
         figure_increments,
         figure_path,
     )
@@ -206,42 +199,101 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
                         "5 kt, 0.03 1/s, 2 deg after flipping our alpha sign)",
                     )
                 )
-    roll0 = on_axis.authority.peak_roll_pct
-    roll1 = offset.authority.peak_roll_pct
-    elev0 = on_axis.authority.peak_elevator_pct
-    ratio_roll = roll1 / PAPER_PEAK_ROLL_PCT
-    comps.append(
-        Comparison(
-            f"{label}: peak roll authority [%]",
-            f"up to {PAPER_PEAK_ROLL_PCT:g} %",
-            f"{roll0:.2g} % on the paper's track; upper envelope over offsets 0-"
-            f"{max(peaks[:, 0]):.0f} m: {roll1:.1f} % (at {worst:.0f} m)",
-            roll1,
-            f"x{ratio_roll:.2f}",
-            "reproduced" if 1 / 1.5 <= ratio_roll <= 1.5 else "differs",
-            "in a vertical plane through the axis of an axisymmetric field (the paper's "
-            "track) every lateral gradient vanishes, so the symmetric airplane at zero bank, "
-            "sideslip and crab feels no rolling moment at all; the paper's cloud-model field "
-            "was not exactly axisymmetric along its path. The envelope is the largest peak over "
-            "the offset scan (its value depends on the scan); criterion: within a factor 1.5",
-        )
-    )
-    ratio_e = elev0 / PAPER_PEAK_ELEVATOR_PCT
     from studies.allocation import control_set, moment_increments, paper_authority
+    from studies.encounter import ROUND_OFF_PCT, closest_to_paper, track_authorities
 
+    roll0 = on_axis.authority.peak_roll_pct
+    elev0 = on_axis.authority.peak_elevator_pct
+    roll1 = offset.authority.peak_roll_pct
+    elev1 = offset.authority.peak_elevator_pct
+
+    def factor_verdict(value, paper):
+        return "reproduced" if paper / 1.5 <= value <= paper * 1.5 else "differs"
+
+    def shown(pct):
+        return "0 (round-off)" if pct <= ROUND_OFF_PCT else f"{pct:.3g}"
+
+    centre = track_authorities(on_axis.coefficients, NON_AXISYMMETRIC, spacing=r0.path.spacing)
+    best = closest_to_paper(centre)
+    from studies.encounter import run_encounter
+
+    best_study = run_encounter(
+        preset=best.preset,
+        aircraft=aircraft,
+        spacing=r0.path.spacing,
+        coefficients=on_axis.coefficients,
+    )
     table_auth = paper_authority(moment_increments(r0.increments), control_set(None))
     elev_table = table_auth.peak_elevator_pct
+    tracks = (
+        (
+            f"paper's track, preset {preset.name}",
+            roll0,
+            elev0,
+            "in a vertical plane through the axis of an axisymmetric field every lateral "
+            "gradient vanishes, so the symmetric airplane at zero bank, sideslip and crab "
+            "feels no rolling moment at all (both numbers from this one track)",
+        ),
+        (
+            f"paper's track, closest non-axisymmetric case ({best.preset})",
+            best.peak_roll_pct,
+            best.peak_elevator_pct,
+            "of the non-axisymmetric presets flown on the centreline ("
+            + ", ".join(
+                f"{r.preset} {shown(r.peak_roll_pct)} / {r.peak_elevator_pct:.3g} %" for r in centre
+            )
+            + " roll / elevator), the one whose two peaks miss 9 % and 21 % by the smallest "
+            "factor; off the axis of symmetry the cross-track gradients (dW/dY, dU/dY) no "
+            "longer vanish on the track, while the along-track profile stays that of the "
+            "surrogate it was built from",
+        ),
+        (
+            f"offset envelope, track {worst:.0f} m off the axis (not the paper's track)",
+            roll1,
+            elev1,
+            "the track of the offset scan with the largest roll demand (a stated criterion, "
+            "never a fit to 9 %); both numbers from that one track",
+        ),
+    )
+    for where, roll, elev, why in tracks:
+        comps.append(
+            Comparison(
+                f"{label}: peak roll authority [%], {where}",
+                f"up to {PAPER_PEAK_ROLL_PCT:g} %",
+                f"{shown(roll)} %",
+                roll,
+                f"x{roll / PAPER_PEAK_ROLL_PCT:.2f}",
+                factor_verdict(roll, PAPER_PEAK_ROLL_PCT),
+                f"criterion: within a factor 1.5; {why}",
+            )
+        )
+        comps.append(
+            Comparison(
+                f"{label}: peak elevator authority [%], {where}",
+                f"up to {PAPER_PEAK_ELEVATOR_PCT:g} %",
+                f"{elev:.3g} %",
+                elev,
+                f"x{elev / PAPER_PEAK_ELEVATOR_PCT:.2f}",
+                factor_verdict(elev, PAPER_PEAK_ELEVATOR_PCT),
+                "criterion: within a factor 1.5; surrogate field, the elevator power is the "
+                "lattice's own (elevator geometry [A]), travel 20 deg up / 15 deg down; with "
+                f"the reference table's JSBSim elevator power [J] the paper's track needs "
+                f"{elev_table:.1f} %",
+            )
+        )
+    from aero.hazard import F_FACTOR_ALERT
+
+    f1 = r0.peak_f_factor_1km
     comps.append(
         Comparison(
-            f"{label}: peak elevator authority [%]",
-            f"up to {PAPER_PEAK_ELEVATOR_PCT:g} %",
-            f"{elev0:.1f} % on the paper's track",
-            elev0,
-            f"x{ratio_e:.2f}",
-            "reproduced" if 1 / 1.5 <= ratio_e <= 1.5 else "differs",
-            "criterion: within a factor 1.5; surrogate field, and the elevator power is the "
-            f"lattice's own (elevator geometry [A]); with the reference table's JSBSim "
-            f"elevator power [J] the same path needs {elev_table:.1f} %",
+            f"{label}: F-factor on the paper's path (beyond the paper)",
+            "not computed",
+            f"peak {r0.peak_f_factor:.3f}, 1-km average {f1:.3f} (alert {F_FACTOR_ALERT:g})",
+            f1,
+            "n/a",
+            "qualitative",
+            "F = (dW_x/dt)/g - w/V along the path; alert threshold 0.105 for the 1-km "
+            "average (TSO-C117a as quoted in secondary sources [R])",
         )
     )
     peak_m = [float(np.abs(r1.increments[:, ROWS.index(n)]).max()) for n in ("C_l", "C_m", "C_n")]
@@ -302,6 +354,12 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
             "assumptions [A]/[J], see the control-power data file.",
         ),
         ReportFigure(
+            f"{stem}fig67_authority_centreline",
+            figure_authority(best_study.authority, best_study.result),
+            f"Figs. 6-7 on the paper's centreline track through the closest non-axisymmetric "
+            f"case, {best.preset}: roll and elevator authority on one and the same track.",
+        ),
+        ReportFigure(
             f"{stem}allocation",
             figure_allocation(offset.allocation, r1),
             "Beyond the paper: the smallest uniform fraction of every surface's travel that "
@@ -310,8 +368,16 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
         ReportFigure(
             f"{stem}offset_scan",
             _offset_figure(peaks, worst),
-            "Peak control authority against the lateral offset of the track (the paper's "
-            "path is at 0); the grey line marks the offset used for Figs. 5-7.",
+            "Offset envelope, a separate question from the paper's track: peak roll and "
+            "elevator authority of each track against its lateral offset from the axis "
+            "(both curves at one offset come from the same track; the paper's path is at 0); "
+            "the grey line marks the offset used for the offset-track figures.",
+        ),
+        ReportFigure(
+            f"{stem}f_factor",
+            figure_f_factor(r0),
+            "Beyond the paper: the F-factor hazard index along the paper's path, its 1-km "
+            "average and the 0.105 alert level (TSO-C117a via secondary sources [R]).",
         ),
     ]
     cols, rows = offset.table()
@@ -320,6 +386,22 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
         Series(f"{stem}encounter_axis", cols0, rows0),
         Series(f"{stem}encounter_offset", cols, rows),
         Series(f"{stem}offset_scan", ("offset_m", "peak_roll_pct", "peak_elevator_pct"), peaks),
+        Series(
+            f"{stem}centreline_tracks",
+            (
+                "preset_index (" + ", ".join(f"{i} {r.preset}" for i, r in enumerate(centre)) + ")",
+                "peak_roll_pct",
+                "peak_elevator_pct",
+                "peak_f_factor",
+                "peak_f_factor_1km",
+            ),
+            np.array(
+                [
+                    [i, r.peak_roll_pct, r.peak_elevator_pct, r.peak_f_factor, r.peak_f_factor_1km]
+                    for i, r in enumerate(centre)
+                ]
+            ),
+        ),
     )
     if preset_rows:
         from aero.wind import PRESETS

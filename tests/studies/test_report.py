@@ -165,16 +165,40 @@ def test_authority_rows_follow_the_scan_and_the_papers_numbers(report):
     out, result, _ = report
     rows = _rows(result)
     _, scan = _csv(out, "offset_scan")
-    roll = rows["Microburst encounter: peak roll authority [%]"]
-    # The envelope is the largest peak over the offset scan.
+    envelope = [
+        k for k in rows if k.startswith("Microburst encounter: peak roll authority [%], offset")
+    ]
+    (key,) = envelope
+    roll = rows[key]
+    # The envelope is the largest peak over the offset scan; the elevator row of the
+    # envelope comes from the same track (the scan row with the largest roll).
     assert roll.value == pytest.approx(scan[:, 1].max(), rel=1e-12)
+    k = int(np.argmax(scan[:, 1]))
+    elev_off = rows[key.replace("peak roll", "peak elevator")]
+    assert elev_off.value == pytest.approx(scan[k, 2], rel=1e-12)
     # On the paper's track (offset 0) the symmetric airplane feels no rolling moment: only
     # round-off of the lattice solve remains.
     assert scan[0, 0] == 0.0 and scan[0, 1] < 1e-9
     assert roll.verdict == ("reproduced" if 9.0 / 1.5 <= roll.value <= 9.0 * 1.5 else "differs")
-    elev = rows["Microburst encounter: peak elevator authority [%]"]
+    axis = "Microburst encounter: peak elevator authority [%], paper's track, preset vicroy"
+    elev = rows[axis]
     assert elev.value == pytest.approx(scan[0, 2], rel=1e-12)
     assert elev.verdict == ("reproduced" if 21.0 / 1.5 <= elev.value <= 21.0 * 1.5 else "differs")
+    # the closest non-axisymmetric case: both rows from its one centreline track
+    _, tracks = _csv(out, "centreline_tracks")
+    best = [
+        k
+        for k in rows
+        if k.startswith("Microburst encounter: peak roll") and "closest non-axisymmetric" in k
+    ]
+    assert len(best) == 1
+    i = int(
+        np.argmin(np.maximum(abs(np.log(tracks[:, 1] / 9.0)), abs(np.log(tracks[:, 2] / 21.0))))
+    )
+    assert rows[best[0]].value == pytest.approx(tracks[i, 1], rel=1e-12)
+    assert rows[best[0].replace("peak roll", "peak elevator")].value == pytest.approx(
+        tracks[i, 2], rel=1e-12
+    )
 
 
 def test_fig5_ordering_recomputed_from_the_path_csv(report):
