@@ -634,6 +634,8 @@ class EncounterStudy:
     preset: object
     aircraft: str
     coefficients: AeroCoefficients
+    lag: object = None
+    elevator_band_pct: tuple | None = None
 
     def __post_init__(self):
         if not isinstance(self.result, EncounterResult):
@@ -721,6 +723,14 @@ class EncounterStudy:
                 "roll_pct": table_only.peak_roll_pct,
                 "elevator_pct": table_only.peak_elevator_pct,
             },
+            "downwash_lag": (
+                None
+                if self.lag is None
+                else {
+                    "deps_dalpha": self.lag.deps_dalpha,
+                    "elevator_band_pct": list(self.elevator_band_pct),
+                }
+            ),
             "notes": notes,
             "sign_convention": (
                 "alpha_change_deg is aerodynamic (alpha - alpha0; a downdraft lowers it); the "
@@ -801,6 +811,7 @@ def run_encounter(
     solver: str | None = None,
     wind_file=None,
     time_offset: float = 0.0,
+    downwash_lag: bool = False,
 ) -> EncounterStudy:
     """The paper's approach encounter with both control-authority measures (Figs. 4-7).
 
@@ -831,6 +842,11 @@ def run_encounter(
         ``crossing_height`` is required and the path is the default +-3 km window.
     time_offset : float [s], keyword, default 0
         Field time when the airplane is abeam the centre (moves a translating cell).
+    downwash_lag : bool, keyword, default False
+        Scale the tail's part of the ``w_x`` shear coefficients by ``1 - deps/dalpha``
+        (:class:`DownwashLag`; two more lattice solves: the wing alone, the tail alone),
+        and report the elevator authority as a band over the lag (off/on) and the
+        control power (lattice / table).
 
     Returns
     -------
@@ -868,6 +884,25 @@ def run_encounter(
         coefficients = compute_coefficients(
             load_aircraft(aircraft), alpha=float(alpha0), beta=0.0, n_chord=n_chord, n_span=n_span
         )
+    lag = band = None
+    if downwash_lag:
+        from aero.aircraft import load_aircraft
+
+        _, alpha0, _ = air_data(path.T @ path.inertial_velocity_e)
+        lag = tail_downwash_lag(
+            load_aircraft(aircraft), alpha=float(alpha0), n_chord=n_chord, n_span=n_span
+        )
+        plain = coefficients
+        coefficients = lag.apply(coefficients)
+        # the elevator authority over the assumptions: lattice or table control power,
+        # with or without the lag
+        peaks = []
+        for coeffs in (plain, coefficients):
+            res = compute_encounter(wind.field, coeffs, path=path)
+            dem = moment_increments(res.increments)
+            for cs in (control_set(coeffs), control_set(None)):
+                peaks.append(paper_authority(dem, cs).peak_elevator_pct)
+        band = (min(peaks), max(peaks))
     result = compute_encounter(wind.field, coefficients, path=path)
     controls = control_set(coefficients)
     demand = moment_increments(result.increments)
@@ -878,6 +913,8 @@ def run_encounter(
         preset=wind,
         aircraft=aircraft,
         coefficients=coefficients,
+        lag=lag,
+        elevator_band_pct=band,
     )
 
 
@@ -990,3 +1027,94 @@ def closest_to_paper(rows) -> TrackAuthority:
     if not rows:
         raise StudyError("closest_to_paper needs at least one track")
     return min(rows, key=lambda r: r.distance_to_paper)
+
+
+# ---------------------------------------------------------------------------------------
+# the tail's downwash lag
+
+
+@dataclass(frozen=True)
+class DownwashLag:
+    """The tail's share of the pitch-group shear coefficients and the downwash gradient.
+
+    Attributes
+    ----------
+    deps_dalpha : float [-]
+        Downwash gradient at the tail from the lattice, ``1 - C_L_alpha,tail(with wing) /
+        C_L_alpha,tail(alone)``.
+    tail_C, tail_D : (6, 9) arrays
+        The tail's part of ``C`` and ``D`` (Eq. 10): the full configuration's minus the
+        wing alone's, both about the same moment reference.
+    """
+
+    deps_dalpha: float
+    tail_C: np.ndarray
+    tail_D: np.ndarray
+
+    def apply(self, coefficients: AeroCoefficients) -> AeroCoefficients:
+        """Coefficients whose ``w_x`` column has the tail part scaled by ``1 - deps_dalpha``.
+
+        Notes
+        -----
+        In a gradient ``dw/dx`` the tail, ``l_t`` behind the wing, meets the wind the wing
+        met ``l_t / V`` earlier, and so does the wing's downwash that reaches it: the
+        quasi-steady lattice lets the downwash respond at once. With the lag the
+        downwash at the tail carries the wing's earlier state, which cancels the fraction
+        ``deps/dalpha`` of the tail's own angle change, so the tail part of every row's
+        ``w_x`` coefficient is multiplied by ``1 - deps/dalpha`` (Etkin, *Dynamics of
+        Atmospheric Flight*, sec. on the downwash lag of C_m_alpha_dot, applied to the
+        gradient instead of the rate).
+        """
+        import dataclasses
+
+        from aero.coefficients import COLUMNS
+
+        j = COLUMNS.index("w_x")
+        C = np.array(coefficients.C)
+        D = np.array(coefficients.D)
+        shear = np.array(coefficients.shear)
+        C[:, j] -= self.deps_dalpha * self.tail_C[:, j]
+        D[:, j] -= self.deps_dalpha * self.tail_D[:, j]
+        tail_at_alpha = coefficients.alpha * self.tail_C[:, j] + self.tail_D[:, j]
+        shear[:, j] -= self.deps_dalpha * tail_at_alpha
+        return dataclasses.replace(coefficients, C=C, D=D, shear=shear)
+
+
+def tail_downwash_lag(aircraft, *, alpha: float, n_chord=None, n_span=None) -> DownwashLag:
+    """The tail's part of the shear coefficients and the lattice's downwash gradient.
+
+    Parameters
+    ----------
+    aircraft : aero.geometry.Aircraft
+        The first surface named "wing" (else the first surface) is the wing; all others
+        are the tail.
+    alpha : float [rad], keyword
+    n_chord, n_span : int or None, keyword
+
+    Returns
+    -------
+    DownwashLag
+    """
+    import dataclasses
+
+    from aero.solver import compute_coefficients
+
+    names = [s.name for s in aircraft.surfaces]
+    k = names.index("wing") if "wing" in names else 0
+    wing = aircraft.surfaces[k]
+    tail = tuple(s for i, s in enumerate(aircraft.surfaces) if i != k)
+    if not tail:
+        raise StudyError(f"aircraft {aircraft.name!r} has no tail surface for the downwash lag")
+    kw = dict(alpha=alpha, beta=0.0, n_chord=n_chord, n_span=n_span)
+    full = compute_coefficients(aircraft, **kw)
+    alone = compute_coefficients(dataclasses.replace(aircraft, surfaces=(wing,)), **kw)
+    tail_only = compute_coefficients(dataclasses.replace(aircraft, surfaces=tail), **kw)
+    L = 0  # C_L row; alpha column of alpha_beta
+    in_place = full.alpha_beta[L, 0] - alone.alpha_beta[L, 0]
+    isolated = tail_only.alpha_beta[L, 0]
+    deps = 1.0 - in_place / isolated if isolated != 0.0 else 0.0
+    return DownwashLag(
+        deps_dalpha=float(deps),
+        tail_C=np.asarray(full.C) - np.asarray(alone.C),
+        tail_D=np.asarray(full.D) - np.asarray(alone.D),
+    )

@@ -48,6 +48,12 @@ def register(subparsers) -> None:
         "FILE.npz; needs --crossing-height",
     )
     p.add_argument(
+        "--downwash-lag",
+        action="store_true",
+        help="scale the tail part of the w_x shear coefficients by 1 - deps/dalpha (the "
+        "tail's downwash lag) and report the elevator authority as a band",
+    )
+    p.add_argument(
         "--time-offset",
         type=float,
         default=0.0,
@@ -120,6 +126,16 @@ def _format(summary: dict) -> str:
         f"{paper['peak_roll_authority_pct']:20.1f}",
         f"{'peak elevator authority [%]':28s}{summary['peak_elevator_authority_pct']:22.2f}   "
         f"{paper['peak_elevator_authority_pct']:20.1f}",
+        *(
+            [
+                f"downwash lag: deps/dalpha {summary['downwash_lag']['deps_dalpha']:.3f}; "
+                "elevator authority over lag off/on and lattice/table power: "
+                + " .. ".join(f"{v:.2f}" for v in summary["downwash_lag"]["elevator_band_pct"])
+                + " %"
+            ]
+            if summary.get("downwash_lag")
+            else []
+        ),
         "peak allocation fraction (all moments together): "
         + ("unreachable at some points" if peak_t is None else f"{peak_t:.4f}")
         + f"; {summary['n_infeasible']} point(s) beyond full travel",
@@ -219,6 +235,7 @@ def run(args) -> int:
         n_span=args.n_span,
         wind_file=args.wind,
         time_offset=args.time_offset,
+        downwash_lag=args.downwash_lag,
     )
     summary = study.summary()
     if args.out is not None:

@@ -497,3 +497,42 @@ def test_fig5_on_the_axis_shows_round_off_as_zero_and_the_f_factor_figure(stand_
     np.testing.assert_array_equal(ax.lines[0].get_ydata(), r.f_factor)
     np.testing.assert_array_equal(ax.lines[1].get_ydata(), r.f_factor_1km)
     assert ax.lines[2].get_ydata()[0] == 0.105
+
+
+def test_downwash_lag_on_the_real_lattice():
+    """The lattice's downwash gradient at the tail against the classical far-field value,
+    and the lag's effect on C_m_w_x and on the encounter."""
+    pytest.importorskip("aero.solver")
+    import dataclasses
+
+    from aero.aircraft import load_aircraft
+    from aero.coefficients import COLUMNS
+    from aero.solver import compute_coefficients
+    from studies.encounter import run_encounter, tail_downwash_lag
+
+    plane = load_aircraft("twin-jet")
+    alpha = math.radians(3.0)
+    lag = tail_downwash_lag(plane, alpha=alpha, n_chord=4, n_span=12)
+    wing = dataclasses.replace(plane, surfaces=(plane.surfaces[0],))
+    a_w = compute_coefficients(wing, alpha=alpha, beta=0.0, n_chord=4, n_span=12).alpha_beta[0, 0]
+    aspect = plane.b_ref**2 / plane.S_ref
+    far = 2.0 * a_w / (math.pi * aspect)  # elliptic-loading far-wake value (Etkin)
+    # The downwash grows downstream to its far-wake value and is smaller off the wake
+    # plane: the tail, about one semispan behind and 1.5 m above, sees 60-100 % of it.
+    assert 0.6 * far <= lag.deps_dalpha <= far
+    full = compute_coefficients(plane, alpha=alpha, beta=0.0, n_chord=4, n_span=12)
+    lagged = lag.apply(full)
+    j, m = COLUMNS.index("w_x"), ROWS.index("C_m")
+    tail = alpha * lag.tail_C[m, j] + lag.tail_D[m, j]
+    # only the w_x column changes, by deps x the tail part (algebra: rounding only)
+    assert lagged.shear[m, j] == pytest.approx(full.shear[m, j] - lag.deps_dalpha * tail, rel=1e-12)
+    others = [k for k in range(9) if k != j]
+    np.testing.assert_array_equal(lagged.shear[:, others], full.shear[:, others])
+    # the tail carries most of C_m_w_x (the wing sits at the moment reference)
+    assert abs(tail) > 0.8 * abs(full.shear[m, j])
+    plain = run_encounter(spacing=100.0, n_chord=4, n_span=12)
+    with_lag = run_encounter(spacing=100.0, n_chord=4, n_span=12, downwash_lag=True)
+    lo, hi = with_lag.elevator_band_pct
+    assert with_lag.authority.peak_elevator_pct < plain.authority.peak_elevator_pct
+    assert lo <= with_lag.authority.peak_elevator_pct <= plain.authority.peak_elevator_pct <= hi
+    assert with_lag.summary()["downwash_lag"]["deps_dalpha"] == lag.deps_dalpha
