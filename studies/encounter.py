@@ -485,7 +485,9 @@ class EncounterResult:
         )
 
 
-def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: GlidePath):
+def compute_encounter(
+    wind_field, coefficients: AeroCoefficients, *, path: GlidePath, shear_beta=None
+):
     """Fly a fixed path through a wind field and collect the shear increments.
 
     Parameters
@@ -496,6 +498,11 @@ def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: Glide
         Shear coefficients ``C, D`` (Eq. 10) of the configuration, referred to its moment
         reference point, which flies along the path.
     path : GlidePath, keyword
+    shear_beta : (6, 9) array or None, keyword
+        Sideslip derivative of the shear matrix, ``d C_X_s / d beta`` [per rad]
+        (:func:`sideslip_shear_slope`). When given, the increments use the shear matrix
+        at the local sideslip, ``shear(alpha) + (beta - beta_c) shear_beta`` with
+        ``beta_c`` the coefficients' own sideslip; None neglects the sideslip.
 
     Returns
     -------
@@ -561,6 +568,15 @@ def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: Glide
     V_still, alpha0, beta0 = air_data(T @ v_inertial_e)
     G_b = rotate_gradient(G_e, T)
     increments = coefficients.increments(G_b, V, alpha)
+    if shear_beta is not None:
+        slope = np.asarray(shear_beta, dtype=np.float64)
+        if slope.shape != (6, 9) or not np.all(np.isfinite(slope)):
+            raise StudyError(f"shear_beta must be a finite (6, 9) array, got {slope.shape}")
+        g = G_b.reshape(-1, 9)
+        db = (beta - coefficients.beta)[:, None]
+        increments = increments + db * (g @ slope.T) * (
+            coefficients.reference.row_lengths / (2.0 * V[:, None])
+        )
     speed = float(np.linalg.norm(v_inertial_e))
     F = f_factor(wind_e, G_e, wind_rate_e, v_inertial_e, V)
     return EncounterResult(
@@ -776,6 +792,45 @@ class EncounterStudy:
         return tuple(cols), np.stack(data, axis=1)
 
 
+def _crabbed(path: GlidePath, wind_field) -> GlidePath:
+    """The path with the heading ``psi`` into the air velocity at the window's start."""
+    import dataclasses
+
+    _, _, points = path.sample()
+    t0 = path.field_time(path.start)
+    if isinstance(wind_field, WindField):
+        w0 = wind_field.velocity(points[0], t0)
+    else:
+        w0 = np.asarray(wind_field.evaluate(points[:1])[0])[0]
+    air = path.inertial_velocity_e - w0
+    return dataclasses.replace(path, psi=math.atan2(air[1], air[0]))
+
+
+def sideslip_shear_slope(aircraft, *, alpha: float, n_chord=None, n_span=None, step=None):
+    """``d C_X_s / d beta`` [per rad]: central difference of the lattice's shear matrix.
+
+    Parameters
+    ----------
+    aircraft : aero.geometry.Aircraft
+    alpha : float [rad], keyword
+    n_chord, n_span : int or None, keyword
+    step : float [rad] or None, keyword
+        Half-step of the difference (None: 1 deg; the cross-group coefficients are odd
+        and nearly linear in beta over +-10 deg, report Fig. 3c).
+
+    Returns
+    -------
+    (6, 9) ndarray
+    """
+    from aero.solver import compute_coefficients
+
+    h = math.radians(1.0) if step is None else float(step)
+    kw = dict(alpha=alpha, n_chord=n_chord, n_span=n_span)
+    plus = compute_coefficients(aircraft, beta=h, **kw).shear
+    minus = compute_coefficients(aircraft, beta=-h, **kw).shear
+    return (np.asarray(plus) - np.asarray(minus)) / (2.0 * h)
+
+
 def _wind_preset(preset: str, wind_file, crossing_height):
     """The named preset, or a gridded file wrapped as a preset of category "user field"."""
     from aero.wind import WindPreset, get_preset, read_wind_file
@@ -812,6 +867,7 @@ def run_encounter(
     wind_file=None,
     time_offset: float = 0.0,
     downwash_lag: bool = False,
+    crab: bool = False,
 ) -> EncounterStudy:
     """The paper's approach encounter with both control-authority measures (Figs. 4-7).
 
@@ -847,6 +903,11 @@ def run_encounter(
         (:class:`DownwashLag`; two more lattice solves: the wing alone, the tail alone),
         and report the elevator authority as a band over the lag (off/on) and the
         control power (lattice / table).
+    crab : bool, keyword, default False
+        Fly crabbed: heading into the wind met at the window's start, so that the
+        sideslip is zero there (a crosswind approach). Whenever the path's sideslip
+        exceeds 0.1 deg and the lattice is run here, the increments use the
+        sideslip-dependent shear matrix (:func:`sideslip_shear_slope`, two more solves).
 
     Returns
     -------
@@ -876,7 +937,10 @@ def run_encounter(
         end=end,
         time_offset=time_offset,
     )
-    if coefficients is None:
+    if crab:
+        path = _crabbed(path, wind.field)
+    run_lattice = coefficients is None
+    if run_lattice:
         from aero.aircraft import load_aircraft
         from aero.solver import compute_coefficients
 
@@ -884,6 +948,18 @@ def run_encounter(
         coefficients = compute_coefficients(
             load_aircraft(aircraft), alpha=float(alpha0), beta=0.0, n_chord=n_chord, n_span=n_span
         )
+    shear_beta = None
+    if run_lattice:
+        first = compute_encounter(wind.field, coefficients, path=path)
+        if np.abs(first.beta).max() > math.radians(0.1):
+            from aero.aircraft import load_aircraft
+
+            shear_beta = sideslip_shear_slope(
+                load_aircraft(aircraft),
+                alpha=coefficients.alpha,
+                n_chord=n_chord,
+                n_span=n_span,
+            )
     lag = band = None
     if downwash_lag:
         from aero.aircraft import load_aircraft
@@ -898,12 +974,12 @@ def run_encounter(
         # with or without the lag
         peaks = []
         for coeffs in (plain, coefficients):
-            res = compute_encounter(wind.field, coeffs, path=path)
+            res = compute_encounter(wind.field, coeffs, path=path, shear_beta=shear_beta)
             dem = moment_increments(res.increments)
             for cs in (control_set(coeffs), control_set(None)):
                 peaks.append(paper_authority(dem, cs).peak_elevator_pct)
         band = (min(peaks), max(peaks))
-    result = compute_encounter(wind.field, coefficients, path=path)
+    result = compute_encounter(wind.field, coefficients, path=path, shear_beta=shear_beta)
     controls = control_set(coefficients)
     demand = moment_increments(result.increments)
     return EncounterStudy(

@@ -54,6 +54,11 @@ def register(subparsers) -> None:
         "tail's downwash lag) and report the elevator authority as a band",
     )
     p.add_argument(
+        "--crab",
+        action="store_true",
+        help="fly crabbed into the wind met at the window's start (crosswind approach)",
+    )
+    p.add_argument(
         "--time-offset",
         type=float,
         default=0.0,
@@ -236,6 +241,7 @@ def run(args) -> int:
         wind_file=args.wind,
         time_offset=args.time_offset,
         downwash_lag=args.downwash_lag,
+        crab=args.crab,
     )
     summary = study.summary()
     if args.out is not None:

@@ -536,3 +536,56 @@ def test_downwash_lag_on_the_real_lattice():
     assert with_lag.authority.peak_elevator_pct < plain.authority.peak_elevator_pct
     assert lo <= with_lag.authority.peak_elevator_pct <= plain.authority.peak_elevator_pct <= hi
     assert with_lag.summary()["downwash_lag"]["deps_dalpha"] == lag.deps_dalpha
+
+
+def test_sideslip_shear_matrix_against_a_solve_at_the_sideslip_and_the_crab():
+    """The sideslip slope of the shear matrix against the lattice solved at the sideslip
+    (cross-group entries, odd in beta), its use along the path, and the crab."""
+    pytest.importorskip("aero.solver")
+    from aero.aircraft import load_aircraft
+    from aero.coefficients import COLUMNS
+    from aero.solver import compute_coefficients
+    from studies.encounter import (
+        GlidePath,
+        compute_encounter,
+        run_encounter,
+        sideslip_shear_slope,
+    )
+
+    plane = load_aircraft("twin-jet")
+    alpha = math.radians(3.0)
+    mesh = dict(n_chord=4, n_span=12)
+    base = compute_coefficients(plane, alpha=alpha, beta=0.0, **mesh)
+    slope = sideslip_shear_slope(plane, alpha=alpha, **mesh)
+    beta = math.radians(-4.75)
+    at_beta = compute_coefficients(plane, alpha=alpha, beta=beta, **mesh)
+    pitch_rows = [ROWS.index(k) for k in ("C_L", "C_D", "C_m")]
+    lat_rows = [ROWS.index(k) for k in ("C_Y", "C_l", "C_n")]
+    pitch_cols = [COLUMNS.index(k) for k in ("u_x", "u_z", "v_y", "w_x", "w_z")]
+    lat_cols = [COLUMNS.index(k) for k in ("u_y", "v_x", "v_z", "w_y")]
+    odd = np.zeros((6, 9), dtype=bool)
+    odd[np.ix_(pitch_rows, lat_cols)] = True
+    odd[np.ix_(lat_rows, pitch_cols)] = True
+    change = at_beta.shear - base.shear
+    # Odd in beta: no beta^2 term, the linear prediction misses O(beta^3), about
+    # beta^2/6 = 0.1 % of the change (and the 1-deg difference step, 0.005 %): allow 1 %.
+    err = change[odd] - beta * slope[odd]
+    assert np.abs(err).max() < 0.01 * np.abs(change[odd]).max()
+    assert np.abs(change[odd]).max() > 0.1  # a real change, not round-off
+    # along a path in a crosswind: the correction is (beta - beta_c) slope . g l / 2V
+    G = np.zeros((3, 3))
+    G[2, 0], G[0, 2], G[2, 1] = 0.01, -0.01, 0.004
+    field = wind.LinearWind([0.0, 6.0, 0.0], G)
+    path = GlidePath(crossing_height=400.0, spacing=500.0)
+    plain = compute_encounter(field, base, path=path)
+    lin = compute_encounter(field, base, path=path, shear_beta=slope)
+    g = lin.G_b.reshape(-1, 9)
+    extra = lin.beta[:, None] * (g @ slope.T) * base.reference.row_lengths / (2 * lin.V[:, None])
+    # the same products in another order: 1e-12 of the largest increment
+    np.testing.assert_allclose(
+        lin.increments, plain.increments + extra, rtol=0, atol=1e-12 * np.abs(extra).max()
+    )
+    # crabbed into the wind at the window's start: no sideslip there
+    study = run_encounter(preset="translating-crosswind", spacing=200.0, crab=True, **mesh)
+    assert abs(study.result.beta[0]) < 1e-12
+    assert study.result.path.psi != study.result.path.heading
