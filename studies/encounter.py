@@ -905,9 +905,10 @@ def run_encounter(
         control power (lattice / table).
     crab : bool, keyword, default False
         Fly crabbed: heading into the wind met at the window's start, so that the
-        sideslip is zero there (a crosswind approach). Whenever the path's sideslip
-        exceeds 0.1 deg and the lattice is run here, the increments use the
-        sideslip-dependent shear matrix (:func:`sideslip_shear_slope`, two more solves).
+        sideslip is zero there (a crosswind approach), and let the increments use the
+        sideslip-dependent shear matrix at the local sideslip along the path
+        (:func:`sideslip_shear_slope`, two more lattice solves). Without it the shear
+        matrix is the one at zero sideslip, as in the paper.
 
     Returns
     -------
@@ -939,8 +940,7 @@ def run_encounter(
     )
     if crab:
         path = _crabbed(path, wind.field)
-    run_lattice = coefficients is None
-    if run_lattice:
+    if coefficients is None:
         from aero.aircraft import load_aircraft
         from aero.solver import compute_coefficients
 
@@ -949,17 +949,12 @@ def run_encounter(
             load_aircraft(aircraft), alpha=float(alpha0), beta=0.0, n_chord=n_chord, n_span=n_span
         )
     shear_beta = None
-    if run_lattice:
-        first = compute_encounter(wind.field, coefficients, path=path)
-        if np.abs(first.beta).max() > math.radians(0.1):
-            from aero.aircraft import load_aircraft
+    if crab:
+        from aero.aircraft import load_aircraft
 
-            shear_beta = sideslip_shear_slope(
-                load_aircraft(aircraft),
-                alpha=coefficients.alpha,
-                n_chord=n_chord,
-                n_span=n_span,
-            )
+        shear_beta = sideslip_shear_slope(
+            load_aircraft(aircraft), alpha=coefficients.alpha, n_chord=n_chord, n_span=n_span
+        )
     lag = band = None
     if downwash_lag:
         from aero.aircraft import load_aircraft
