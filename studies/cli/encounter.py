@@ -51,6 +51,17 @@ def register(subparsers) -> None:
         "FILE.npz; needs --crossing-height",
     )
     p.add_argument(
+        "--downwash-lag",
+        action="store_true",
+        help="scale the tail part of the w_x shear coefficients by 1 - deps/dalpha (the "
+        "tail's downwash lag) and report the elevator authority as a band",
+    )
+    p.add_argument(
+        "--crab",
+        action="store_true",
+        help="fly crabbed into the wind met at the window's start (crosswind approach)",
+    )
+    p.add_argument(
         "--time-offset",
         type=float,
         default=0.0,
@@ -141,6 +152,16 @@ def _format(summary: dict) -> str:
         f"{paper['peak_roll_authority_pct']:20.1f}",
         f"{'peak elevator authority [%]':28s}{summary['peak_elevator_authority_pct']:22.2f}   "
         f"{paper['peak_elevator_authority_pct']:20.1f}",
+        *(
+            [
+                f"downwash lag: deps/dalpha {summary['downwash_lag']['deps_dalpha']:.3f}; "
+                "elevator authority over lag off/on and lattice/table power: "
+                + " .. ".join(f"{v:.2f}" for v in summary["downwash_lag"]["elevator_band_pct"])
+                + " %"
+            ]
+            if summary.get("downwash_lag")
+            else []
+        ),
         "peak allocation fraction (all moments together): "
         + ("unreachable at some points" if peak_t is None else f"{peak_t:.4f}")
         + f"; {counted(summary['n_infeasible'], 'point')} beyond full travel",
@@ -161,7 +182,8 @@ def _format(summary: dict) -> str:
 
 #: Files of ``--out``.
 OUT_FILES = tuple(
-    f"encounter_{s}.png" for s in ("path", "air_data", "moments", "authority", "allocation")
+    f"encounter_{s}.png"
+    for s in ("path", "air_data", "moments", "authority", "allocation", "f_factor")
 ) + ("encounter.csv",)
 
 
@@ -183,6 +205,7 @@ def write_outputs(study, out) -> list[Path]:
         fe.figure_increments(study.result),
         fe.figure_authority(study.authority, study.result),
         fe.figure_allocation(study.allocation, study.result),
+        fe.figure_f_factor(study.result),
     )
     columns, rows = study.table()
     buf = io.StringIO(newline="")
@@ -238,6 +261,8 @@ def run(args) -> int:
         n_span=args.n_span,
         wind_file=args.wind,
         time_offset=args.time_offset,
+        downwash_lag=args.downwash_lag,
+        crab=args.crab,
     )
     summary = study.summary()
     if args.out is not None:
