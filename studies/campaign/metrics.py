@@ -71,6 +71,38 @@ class CaseRun:
         return paper_authority(self.demand, self.controls)
 
     @functools.cached_property
+    def airplane(self):
+        """:class:`lateral.airplane.Airplane` of the case's ``lateral_model`` and aircraft.
+
+        Built in the process that needs it and kept there by :mod:`lateral.airplane` (once
+        per worker and configuration); it holds python-control systems, which do not
+        pickle, so it is never sent between processes.
+        """
+        from lateral.airplane import airplane
+
+        return airplane(self.setup.lateral_model, self.setup.aircraft)
+
+    @functools.cached_property
+    def path_modes(self):
+        """:class:`lateral.pathmodes.PathModes`: the lateral modes frozen at every path point.
+
+        As ``windshear path-modes``: the earth-axis gradient tensor along the path, the
+        airplane's own term set and reference attitude.
+        """
+        from lateral.pathmodes import path_modes
+
+        plane = self.airplane
+        r = self.encounter
+        return path_modes(
+            plane.model,
+            plane.coefficients,
+            r.G_e,
+            r.time,
+            terms=plane.terms,
+            reference_attitude=plane.reference_attitude,
+        )
+
+    @functools.cached_property
     def allocation(self):
         """:class:`studies.allocation.Allocation`, LP stage only (``t`` is the same)."""
         from studies.allocation import allocate
@@ -92,12 +124,19 @@ class Metric:
         Unit (SI; ``%`` for the paper's percentages, ``-`` for fractions).
     description : str
     fn : callable ``(CaseRun) -> float``
+    default : bool
+        Recorded when the spec names no metrics (False for the costly dynamics metrics,
+        recorded when asked for).
+    needs_airplane : bool
+        Needs the lateral airplane (``CaseRun.airplane``), built once per configuration.
     """
 
     name: str
     unit: str
     description: str
     fn: Callable
+    default: bool = True
+    needs_airplane: bool = False
 
 
 def _peak_increment(row: str):
@@ -170,8 +209,70 @@ METRICS: tuple[Metric, ...] = (
     ),
 )
 
+
+def _finite_extreme(values, pick) -> float:
+    x = np.asarray(values, dtype=np.float64)
+    x = x[np.isfinite(x)]
+    return float(pick(x)) if x.size else float("nan")
+
+
+def _dynamics(name: str, unit: str, description: str, fn) -> Metric:
+    return Metric(name, unit, description, fn, default=False, needs_airplane=True)
+
+
+#: Frozen-path dynamics metrics (issue 8's engine, :mod:`lateral.pathmodes`), recorded
+#: when the spec asks for them.
+METRICS = METRICS + (
+    _dynamics(
+        "dutch_roll_damping_change_min",
+        "-",
+        "smallest zeta / zeta_0 - 1 of the Dutch roll frozen along the path (NaN: no pair)",
+        lambda run: _finite_extreme(run.path_modes.dutch_roll_damping_change, np.min),
+    ),
+    _dynamics(
+        "dutch_roll_damping_change_max",
+        "-",
+        "largest zeta / zeta_0 - 1 of the Dutch roll frozen along the path (NaN: no pair)",
+        lambda run: _finite_extreme(run.path_modes.dutch_roll_damping_change, np.max),
+    ),
+    _dynamics(
+        "roll_root_change_min",
+        "-",
+        "smallest lambda_roll / lambda_roll_0 - 1 frozen along the path",
+        lambda run: _finite_extreme(run.path_modes.roll_root_change, np.min),
+    ),
+    _dynamics(
+        "roll_root_change_max",
+        "-",
+        "largest lambda_roll / lambda_roll_0 - 1 frozen along the path",
+        lambda run: _finite_extreme(run.path_modes.roll_root_change, np.max),
+    ),
+    _dynamics(
+        "n_slow_unstable",
+        "-",
+        "path points where the frozen slow (spiral-yaw) pair has a root with Re > 0",
+        lambda run: float(np.count_nonzero(run.path_modes.slow_unstable)),
+    ),
+    _dynamics(
+        "min_slow_time",
+        "s",
+        "shortest time scale 1/|lambda| of the frozen slow pair along the path",
+        lambda run: _finite_extreme(run.path_modes.slow_time, np.min),
+    ),
+    _dynamics(
+        "residence_time",
+        "s",
+        "time spent where |G| is at least half its peak along the path (to compare with "
+        "the slow time)",
+        lambda run: float(run.path_modes.residence_time),
+    ),
+)
+
 #: Metric names in registry order.
 METRIC_NAMES: tuple[str, ...] = tuple(m.name for m in METRICS)
+
+#: Metrics recorded when a spec names none.
+DEFAULT_METRICS: tuple[str, ...] = tuple(m.name for m in METRICS if m.default)
 
 
 @dataclass(frozen=True)
@@ -193,11 +294,6 @@ class PendingMetric:
 PENDING: tuple[PendingMetric, ...] = (
     PendingMetric("peak_f_factor", "the F-factor of the non-axisymmetric wind work (issue 10)"),
     PendingMetric("peak_f_factor_1km", "the F-factor of the non-axisymmetric wind work (issue 10)"),
-    PendingMetric(
-        "dutch_roll_damping_change",
-        "the frozen-path eigenvalues of the consistent dynamics (issue 8)",
-    ),
-    PendingMetric("roll_root_change", "the frozen-path eigenvalues (issue 8)"),
     PendingMetric("peak_bank", "the six-degree-of-freedom simulation (issue 9)"),
     PendingMetric("peak_glide_path_deviation", "the six-degree-of-freedom simulation (issue 9)"),
     PendingMetric("peak_control_fraction", "the six-degree-of-freedom simulation (issue 9)"),

@@ -46,6 +46,8 @@ class CaseSetup:
         Track offset from the microburst axis (positive: centre to the left).
     aircraft : str
         Configuration name (``aero.aircraft.AIRCRAFT_NAMES``).
+    lateral_model : str
+        Airplane of the frozen-path dynamics (``lateral.airplane.MODELS``).
     """
 
     preset: object
@@ -53,6 +55,7 @@ class CaseSetup:
     crossing_height: float
     lateral_offset: float
     aircraft: str
+    lateral_model: str = "consistent"
 
 
 @dataclass(frozen=True)
@@ -196,6 +199,12 @@ def _aircraft_names() -> tuple[str, ...]:
     return tuple(AIRCRAFT_NAMES)
 
 
+def _lateral_models() -> tuple[str, ...]:
+    from lateral.airplane import MODELS
+
+    return tuple(MODELS)
+
+
 def _apply_preset(setup: CaseSetup, value: str) -> CaseSetup:
     p = _preset(value)
     return dataclasses.replace(setup, preset=p, field=p.field, crossing_height=p.crossing_height)
@@ -210,6 +219,17 @@ PARAMETERS: tuple[Parameter, ...] = (
         "twin-jet",
         apply=lambda s, v: dataclasses.replace(s, aircraft=v),
         choices=_aircraft_names,
+        configuration=True,
+    ),
+    Parameter(
+        "lateral_model",
+        "",
+        "airplane of the frozen-path dynamics metrics: 'consistent' (the aircraft trimmed on "
+        "the lattice; needs flaps: twin-jet-landing) or 'paper' (the paper-faithful airplane, "
+        "whatever the aircraft)",
+        "consistent",
+        apply=lambda s, v: dataclasses.replace(s, lateral_model=v),
+        choices=_lateral_models,
         configuration=True,
     ),
     Parameter(

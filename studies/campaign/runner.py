@@ -55,13 +55,41 @@ def configuration_key(case: tuple) -> tuple:
     return tuple(case[k] for k in _CONFIG_INDEX)
 
 
+def _key_value(key: tuple, name: str):
+    names = [PARAMETERS[k].name for k in _CONFIG_INDEX]
+    return key[names.index(name)]
+
+
+def configuration_airplane(key: tuple):
+    """Build (and keep, in this process) the lateral airplane of a configuration.
+
+    Raises
+    ------
+    aero.errors.StudyError
+        The airplane cannot be built for this aircraft (e.g. the consistent model's trim
+        needs flaps); the message says which parameter to change.
+    """
+    from aero.errors import WindshearError as _Error
+    from lateral.airplane import airplane
+
+    aircraft, model = _key_value(key, "aircraft"), _key_value(key, "lateral_model")
+    try:
+        return airplane(model, aircraft)
+    except _Error as exc:
+        raise StudyError(
+            f"the frozen-path metrics need the {model!r} airplane of aircraft {aircraft!r}, "
+            f"which cannot be built: {exc} (set lateral_model = 'paper', or an aircraft "
+            "with flaps such as twin-jet-landing)"
+        ) from exc
+
+
 def configuration_coefficients(key: tuple, n_chord, n_span):
     """Shear and control coefficients and the control set of one configuration.
 
     Parameters
     ----------
     key : tuple
-        :func:`configuration_key` of its cases (today: the aircraft name).
+        :func:`configuration_key` of its cases (its aircraft and lateral model).
     n_chord, n_span : int or None
         Lattice overrides.
 
@@ -81,7 +109,7 @@ def configuration_coefficients(key: tuple, n_chord, n_span):
     from studies.campaign.parameters import GAMMA, MIN_CROSSING_HEIGHT
     from studies.encounter import GlidePath, air_data
 
-    (aircraft,) = key
+    aircraft = _key_value(key, "aircraft")
     path = GlidePath(crossing_height=MIN_CROSSING_HEIGHT + 1.0, gamma=GAMMA)
     _, alpha0, _ = air_data(path.T @ path.inertial_velocity_e)
     coefficients = compute_coefficients(
@@ -123,9 +151,12 @@ def run_chunk(cases: list, configurations: dict, spacing: float, metrics: tuple)
     return values, status
 
 
-def _coefficients_task(key, n_chord, n_span):
-    # a worker task: one BLAS thread in the worker process, for good
+def _coefficients_task(key, n_chord, n_span, needs_airplane):
+    # a worker task: one BLAS thread in the worker process, for good; the airplane (which
+    # cannot be sent) is built here once to fail early, and again by each worker that needs it
     _limit_blas()
+    if needs_airplane:
+        configuration_airplane(key)
     return configuration_coefficients(key, n_chord, n_span)
 
 
@@ -258,35 +289,38 @@ def run_campaign(
     ):
         raise StudyError(f"workers must be an integer >= 1, got {workers!r}")
     design = build_design(spec)
-    # refuse a foreign store before anything else; create ours only once the cluster is up
+    # Refuse a foreign store before anything else; create ours only once the cluster is up
+    # and every configuration is built (a configuration that cannot be built, or an
+    # unreachable scheduler, leaves nothing behind).
     store = open_store(out, design, create=False)
     done = store.done_chunks() if store is not None else np.zeros(spec.n_chunks, dtype=bool)
     todo = [k for k in range(spec.n_chunks) if not done[k]]
-    connection = None
-    if todo and not serial:
-        connection = _connect(workers, scheduler, client, connect_timeout)
-    try:
+    mode, n_workers, blas = "none (all chunks on disk)", 0, 0
+    with contextlib.ExitStack() as stack:
+        if todo and serial:
+            from threadpoolctl import threadpool_limits
+
+            stack.enter_context(threadpool_limits(limits=1, user_api="blas"))
+            mode, n_workers, blas = "serial", 1, _blas_threads()
+            configs = _serial_configurations(design, todo)
+        elif todo:
+            connected, cluster, mode = _connect(workers, scheduler, client, connect_timeout)
+            if cluster is not None:
+                stack.callback(cluster.close)
+            if connected is not client:
+                stack.callback(connected.close)
+            configs = _distributed_configurations(connected, design, todo)
+            stack.callback(connected.cancel, list(configs.values()))
+            blas = max(connected.run(_limit_blas).values(), default=1)
+            n_workers = len(connected.scheduler_info(n_workers=-1)["workers"])
         if store is None:
             store = open_store(out, design)
         n_before = store.n_done()
         with _progress(progress, design.n_cases, n_before) as bar:
-            if not todo:
-                mode, n_workers, blas = "none (all chunks on disk)", 0, 0
-            elif serial:
-                mode, n_workers = "serial", 1
-                blas = _run_serial(design, store, todo, bar, on_chunk)
-            else:
-                mode = connection[2]
-                n_workers, blas = _run_distributed(
-                    design, store, todo, bar, on_chunk, connection[0]
-                )
-    finally:
-        if connection is not None:
-            own_client, own_cluster = connection[0] is not client, connection[1]
-            if own_client:
-                connection[0].close()
-            if own_cluster is not None:
-                own_cluster.close()
+            if todo and serial:
+                _run_serial(design, store, todo, bar, on_chunk, configs)
+            elif todo:
+                _run_distributed(design, store, todo, bar, on_chunk, connected, configs)
     status = np.asarray(store._status[:])
     n_done = store.n_done()
     return CampaignRun(
@@ -301,6 +335,19 @@ def run_campaign(
         blas_threads=blas,
         elapsed=time.perf_counter() - t0,
     )
+
+
+def _blas_threads() -> int:
+    from threadpoolctl import threadpool_info
+
+    threads = [i["num_threads"] for i in threadpool_info() if i.get("user_api") == "blas"]
+    return max(threads, default=1)
+
+
+def _needs_airplane(spec: CampaignSpec) -> bool:
+    from studies.campaign.metrics import metric
+
+    return any(metric(m).needs_airplane for m in spec.metrics)
 
 
 def _configurations_needed(design: Design, todo: list[int]) -> list[tuple]:
@@ -325,23 +372,24 @@ def _write(store, k, values, status, bar, on_chunk):
         on_chunk(k, store.n_done())
 
 
-def _run_serial(design: Design, store, todo, bar, on_chunk) -> int:
-    from threadpoolctl import threadpool_info, threadpool_limits
-
+def _serial_configurations(design: Design, todo) -> dict:
     spec = design.spec
-    with threadpool_limits(limits=1, user_api="blas"):
-        threads = [i["num_threads"] for i in threadpool_info() if i.get("user_api") == "blas"]
-        configs = {
-            key: configuration_coefficients(key, spec.n_chord, spec.n_span)
-            for key in _configurations_needed(design, todo)
-        }
-        for k in todo:
-            a, b = design.chunk(k)
-            cases = design.cases(a, b)
-            needed = {key: configs[key] for key in {configuration_key(c) for c in cases}}
-            values, status = run_chunk(cases, needed, spec.spacing, spec.metrics)
-            _write(store, k, values, status, bar, on_chunk)
-    return max(threads, default=1)
+    configs = {}
+    for key in _configurations_needed(design, todo):
+        if _needs_airplane(spec):
+            configuration_airplane(key)
+        configs[key] = configuration_coefficients(key, spec.n_chord, spec.n_span)
+    return configs
+
+
+def _run_serial(design: Design, store, todo, bar, on_chunk, configs) -> None:
+    spec = design.spec
+    for k in todo:
+        a, b = design.chunk(k)
+        cases = design.cases(a, b)
+        needed = {key: configs[key] for key in {configuration_key(c) for c in cases}}
+        values, status = run_chunk(cases, needed, spec.spacing, spec.metrics)
+        _write(store, k, values, status, bar, on_chunk)
 
 
 def _connect(workers, scheduler, client, connect_timeout):
@@ -371,27 +419,38 @@ def _connect(workers, scheduler, client, connect_timeout):
     return Client(cluster), cluster, "local"
 
 
-def _run_distributed(design, store, todo, bar, on_chunk, client):
+def _distributed_configurations(client, design: Design, todo) -> dict:
+    """One task per configuration (its lattice, and the airplane if needed), awaited."""
+    spec = design.spec
+    tag = spec.hash[:12]
+    configs = {
+        key: client.submit(
+            _coefficients_task,
+            key,
+            spec.n_chord,
+            spec.n_span,
+            _needs_airplane(spec),
+            key=f"campaign-{tag}-lattice-{'-'.join(map(str, key))}",
+        )
+        for key in _configurations_needed(design, todo)
+    }
+    try:
+        for f in configs.values():
+            f.result()  # a configuration that cannot be built stops the run here
+    except BaseException:
+        client.cancel(list(configs.values()))
+        raise
+    return configs
+
+
+def _run_distributed(design, store, todo, bar, on_chunk, client, configs) -> None:
     from distributed import as_completed
     from distributed.client import FutureCancelledError
 
-    futures, configs = [], {}
+    spec = design.spec
+    tag = spec.hash[:12]
+    futures, index = [], {}
     try:
-        blas = max(client.run(_limit_blas).values(), default=1)
-        n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
-        spec = design.spec
-        tag = spec.hash[:12]
-        configs = {
-            key: client.submit(
-                _coefficients_task,
-                key,
-                spec.n_chord,
-                spec.n_span,
-                key=f"campaign-{tag}-lattice-{'-'.join(map(str, key))}",
-            )
-            for key in _configurations_needed(design, todo)
-        }
-        index = {}
         for k in todo:
             a, b = design.chunk(k)
             cases = design.cases(a, b)
@@ -420,10 +479,9 @@ def _run_distributed(design, store, todo, bar, on_chunk, client):
                         values, status = f.result()
                         _write(store, index[f.key], values, status, bar, None)
             raise
-        return n_workers, blas
     finally:
-        if futures or configs:
-            client.cancel(futures + list(configs.values()))
+        if futures:
+            client.cancel(futures)
 
 
 def _result(future, k):

@@ -11,6 +11,7 @@ Spec file
     spacing_m = 50.0        # path sample spacing [m]
     chunk_size = 8          # cases per task and per stored chunk
     metrics = ["peak_roll_authority_pct", "peak_elevator_authority_pct"]   # default: all
+                            # but the frozen-path dynamics ones
 
     [lattice]               # optional lattice overrides (aero.lattice.build_lattice)
     n_chord = 4
@@ -42,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from aero.errors import StudyError
-from studies.campaign.metrics import METRIC_NAMES, metric
+from studies.campaign.metrics import DEFAULT_METRICS, metric
 from studies.campaign.parameters import PARAMETERS, parameter
 
 #: Designs a spec may ask for.
@@ -247,7 +248,7 @@ def _parse(data: dict) -> CampaignSpec:
     if not (math.isfinite(spacing) and spacing > 0.0):
         raise StudyError(f"spacing_m must be > 0 m, got {spacing}")
     chunk_size = _int(camp.get("chunk_size", 16), "chunk_size", 1)
-    names = camp.get("metrics", list(METRIC_NAMES))
+    names = camp.get("metrics", list(DEFAULT_METRICS))
     if not isinstance(names, list) or not names:
         raise StudyError(f"metrics must be a non-empty list of names, got {names!r}")
     for n in names:

@@ -378,3 +378,93 @@ def test_store_carries_the_spec_units_and_parameters_as_coordinates(tmp_path):
     design = build_design(spec)
     k = PARAMETER_NAMES.index("strength_scale")
     np.testing.assert_array_equal(ds.strength_scale.values, design.columns[k])
+
+
+# ---------------------------------------------------------------------------------------
+# frozen-path dynamics metrics (lateral.pathmodes, issue 8's engine)
+
+DYNAMICS = [
+    "dutch_roll_damping_change_min",
+    "dutch_roll_damping_change_max",
+    "roll_root_change_min",
+    "roll_root_change_max",
+    "n_slow_unstable",
+    "min_slow_time",
+    "residence_time",
+]
+
+
+def test_dynamics_metrics_are_asked_for_not_default():
+    spec = parse_spec(spec_dict())
+    assert not set(DYNAMICS) & set(spec.metrics)
+
+
+def test_dynamics_metrics_equal_windshear_path_modes(tmp_path):
+    # contract: the campaign's frozen-path numbers are those of `windshear path-modes
+    # --model paper` on the same path (same engine, same gradient tensors and times)
+    from studies.dynamics import run_path_modes
+
+    d = {
+        "campaign": {
+            "design": "grid",
+            "spacing_m": 100.0,
+            "chunk_size": 2,
+            "metrics": ["peak_roll_authority_pct", *DYNAMICS],
+        },
+        "lattice": dict(LATTICE),
+        "parameters": {
+            "lateral_model": {"value": "paper"},
+            "lateral_offset_m": {"values": [0.0, 300.0]},
+        },
+    }
+    run_campaign(parse_spec(d), tmp_path / "s.zarr", serial=True, progress=False)
+    ds = open_results(tmp_path / "s.zarr")
+    for i, offset in enumerate((0.0, 300.0)):
+        m = run_path_modes(model="paper", lateral_offset=offset, spacing=100.0).modes
+        dr = m.dutch_roll_damping_change[np.isfinite(m.dutch_roll_damping_change)]
+        want = [
+            dr.min(),
+            dr.max(),
+            m.roll_root_change.min(),
+            m.roll_root_change.max(),
+            np.count_nonzero(m.slow_unstable),
+            m.slow_time.min(),
+            m.residence_time,
+        ]
+        got = [ds[name].values[i] for name in DYNAMICS]
+        np.testing.assert_array_equal(got, want)
+
+
+def test_dynamics_changes_are_first_order_in_a_weak_microburst(tmp_path):
+    # eigenvalue perturbation theory: for a weak field the mode changes are linear in the
+    # gradients, so doubling a tiny strength doubles them; the relative error is of the
+    # order of the strength itself (1e-4), hence 1e-3
+    d = {
+        "campaign": {
+            "design": "grid",
+            "spacing_m": 100.0,
+            "chunk_size": 2,
+            "metrics": DYNAMICS[:4],
+        },
+        "lattice": dict(LATTICE),
+        "parameters": {
+            "lateral_model": {"value": "paper"},
+            "lateral_offset_m": {"value": 200.0},
+            "strength_scale": {"values": [1e-4, 2e-4]},
+        },
+    }
+    run_campaign(parse_spec(d), tmp_path / "s.zarr", serial=True, progress=False)
+    ds = open_results(tmp_path / "s.zarr")
+    for name in DYNAMICS[:4]:
+        v1, v2 = ds[name].values
+        assert abs(v2) > 0.0
+        assert abs(v2 - 2.0 * v1) <= 1e-3 * abs(v2), name
+
+
+def test_an_airplane_that_cannot_be_built_stops_before_anything_is_written(tmp_path):
+    d = spec_dict(metrics=["peak_roll_authority_pct", "roll_root_change_max"])
+    d["parameters"]["aircraft"] = {"value": "twin-jet"}  # consistent model: needs flaps
+    with pytest.raises(StudyError, match="lateral_model = 'paper'") as info:
+        run_campaign(parse_spec(d), tmp_path / "s.zarr", serial=True, progress=False)
+    assert "\n" not in str(info.value)
+    assert not (tmp_path / "s.zarr").exists()
