@@ -24,7 +24,7 @@ def spec(samples=8, chunk_size=2):
                 "design": "lhs",
                 "samples": samples,
                 "seed": 11,
-                "spacing_m": 100.0,
+                "spacing_m": 200.0,
                 "chunk_size": chunk_size,
             },
             "lattice": {"n_chord": 2, "n_span": 6},
@@ -61,6 +61,15 @@ def serial_reference(tmp_path_factory):
     return values(path)
 
 
+@pytest.fixture(scope="module")
+def long_reference(tmp_path_factory):
+    # 24 chunks of 2 cases: long enough (about a second of work) that an interruption
+    # or a killed worker lands while chunks are still running
+    path = tmp_path_factory.mktemp("long") / "serial.zarr"
+    run_campaign(spec(samples=24), path, serial=True, progress=False)
+    return values(path)
+
+
 def values(path):
     ds = open_results(path)
     return {v: ds[v].values for v in ds.data_vars}
@@ -79,7 +88,10 @@ def test_serial_one_worker_and_two_workers_give_the_same_bits(
     s = spec()
     with cluster(1) as c1, distributed.Client(c1) as client:
         one = run_campaign(s, tmp_path / "one.zarr", client=client, progress=False)
-    two = run_campaign(s, tmp_path / "two.zarr", client=two_workers, progress=False)
+    # the two-worker run goes through --scheduler ADDRESS (a client of its own)
+    address = two_workers.scheduler.address
+    two = run_campaign(s, tmp_path / "two.zarr", scheduler=address, progress=False)
+    assert two.scheduler == address
     assert (one.workers, two.workers) == (1, 2)
     assert one.blas_threads == two.blas_threads == 1
     ref = serial_reference
@@ -89,7 +101,7 @@ def test_serial_one_worker_and_two_workers_give_the_same_bits(
 
 
 def test_interrupted_on_the_cluster_and_resumed_equals_serial(
-    tmp_path, two_workers, serial_reference
+    tmp_path, two_workers, long_reference
 ):
     def interrupt(k, n_done):
         if n_done >= 4:
@@ -97,22 +109,28 @@ def test_interrupted_on_the_cluster_and_resumed_equals_serial(
 
     with pytest.raises(KeyboardInterrupt):
         run_campaign(
-            spec(), tmp_path / "d.zarr", client=two_workers, progress=False, on_chunk=interrupt
+            spec(samples=24),
+            tmp_path / "d.zarr",
+            client=two_workers,
+            progress=False,
+            on_chunk=interrupt,
         )
     cut = open_results(tmp_path / "d.zarr")
     n_cut = int(cut.chunk_done.values.sum())
     # chunks that finished while the interruption was handled are kept too
-    assert 2 <= n_cut < 8
-    resumed = run_campaign(spec(), tmp_path / "d.zarr", client=two_workers, progress=False)
-    assert resumed.n_computed == 16 - 2 * n_cut
-    assert_same_bits(serial_reference, values(tmp_path / "d.zarr"))
+    assert 2 <= n_cut < 24
+    resumed = run_campaign(
+        spec(samples=24), tmp_path / "d.zarr", client=two_workers, progress=False
+    )
+    assert resumed.n_computed == 48 - 2 * n_cut
+    assert_same_bits(long_reference, values(tmp_path / "d.zarr"))
 
 
 def test_a_worker_killed_mid_task_is_retried_and_the_result_unchanged(
-    tmp_path, two_workers, serial_reference
+    tmp_path, two_workers, long_reference
 ):
-    # runs after the bit-identity test (file order): it leaves a restarted worker behind
-    s = spec()
+    # runs after the other cluster tests (file order): it leaves a restarted worker behind
+    s = spec(samples=24)
     killed = []
     client = two_workers
 
@@ -132,8 +150,8 @@ def test_a_worker_killed_mid_task_is_retried_and_the_result_unchanged(
     )
     # the kill happened while that worker held at least one chunk task
     assert killed and any("chunk" in str(t) for t in killed[0][1])
-    assert run.n_done == run.n_cases == 16
-    assert_same_bits(serial_reference, values(tmp_path / "dist.zarr"))
+    assert run.n_done == run.n_cases == 48
+    assert_same_bits(long_reference, values(tmp_path / "dist.zarr"))
 
 
 def test_an_unreachable_scheduler_is_a_one_line_error(tmp_path):
