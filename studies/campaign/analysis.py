@@ -19,9 +19,17 @@ from studies.campaign.spec import CampaignSpec
 #: Quantiles of the summary statistics.
 QUANTILES: tuple[float, ...] = (0.5, 0.9, 0.99)
 
-#: Scale factors that ``windshear encounter`` cannot express (a case with any of them
-#: different from 1 is replayed with ``windshear campaign ... --replay``).
-_NOT_IN_ENCOUNTER = ("strength_scale", "size_scale", "height_scale")
+#: Parameters that ``windshear encounter`` cannot express, with their neutral values (a
+#: case with any other value is replayed with ``windshear campaign ... --replay``).
+_NOT_IN_ENCOUNTER = {
+    "strength_scale": 1.0,
+    "size_scale": 1.0,
+    "height_scale": 1.0,
+    "aspect_ratio": 1.0,
+    "orientation": 0.0,
+    "translation_speed": 0.0,
+    "translation_direction": 0.0,
+}
 
 
 @dataclass(frozen=True)
@@ -136,7 +144,7 @@ def replay_command(
     ``windshear campaign SPEC --out STORE --replay INDEX``, which recomputes the case
     alone (``spec_path``, ``store`` and ``index`` are then needed).
     """
-    if all(parameters[name] == 1.0 for name in _NOT_IN_ENCOUNTER):
+    if all(parameters[name] == v for name, v in _NOT_IN_ENCOUNTER.items()):
         words = [
             "windshear",
             "encounter",

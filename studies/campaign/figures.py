@@ -102,42 +102,46 @@ def figure_exceedance(ds) -> Figure:
 
 
 def figure_f_factor_authority(ds) -> Figure:
-    """Peak F-factor against the peak allocation fraction, one point per case.
+    """The control authority the gradients take against the F-factor, one point per case.
+
+    The 1-km average F-factor (the alerting quantity) where the results hold it, else the
+    peak F-factor; the alert threshold ``aero.hazard.F_FACTOR_ALERT`` as a vertical line.
+    One panel per authority measure, one colour per aircraft.
 
     Raises
     ------
     aero.errors.StudyError
-        The results do not hold ``peak_f_factor`` (it needs the F-factor of the
-        non-axisymmetric wind work, issue 10, which is not on this branch yet).
+        The results hold no F-factor metric.
     """
-    if "peak_f_factor" not in ds.data_vars:
-        raise StudyError(
-            "the results hold no peak_f_factor: the F-factor needs the non-axisymmetric "
-            "wind work (issue 10)"
-        )
-    fig = Figure(figsize=(5.0, 3.8), layout="constrained")
-    ax = fig.subplots()
+    from aero.hazard import F_FACTOR_ALERT
+
+    x_name = next((n for n in ("peak_f_factor_1km", "peak_f_factor") if n in ds.data_vars), None)
+    if x_name is None:
+        raise StudyError("the results hold no F-factor metric (peak_f_factor, peak_f_factor_1km)")
+    metrics = _present(ds)
+    fig = Figure(figsize=(4.2 * len(metrics), 3.6), layout="constrained")
+    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
     done = ds["case_status"].values == 1
     aircraft = np.asarray(ds["aircraft"].values, dtype=object)
-    for a in sorted(set(aircraft[done])):
-        sel = done & (aircraft == a)
-        ax.plot(
-            ds["peak_f_factor"].values[sel],
-            100.0 * ds["peak_allocation_fraction"].values[sel],
-            ".",
-            label=a,
-        )
-    ax.set_xlabel("peak F-factor [-]")
-    ax.set_ylabel("peak allocation fraction [% of travel]")
-    ax.legend(fontsize=7)
+    x = np.asarray(ds[x_name].values, dtype=np.float64)
+    for ax, (name, label, scale) in zip(axes, metrics, strict=True):
+        y = np.asarray(ds[name].values, dtype=np.float64) * scale
+        for a in sorted(set(aircraft[done])):
+            sel = done & (aircraft == a)
+            ax.plot(x[sel], y[sel], ".", label=a)
+        ax.axvline(F_FACTOR_ALERT, color="k", linestyle=":", label=f"alert {F_FACTOR_ALERT}")
+        ax.set_xlabel(f"{x_name.replace('_', ' ')} [-]")
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7)
+    fig.suptitle("Campaign: control authority against the F-factor hazard index")
     return fig
 
 
 def write_figures(ds, out) -> list:
     """Write the campaign figures that the results support (PNG) into ``out``.
 
-    Returns the written paths; the F-factor figure is skipped while the results hold no
-    F-factor.
+    Returns the written paths; the F-factor figure is skipped when the results hold no
+    F-factor metric.
     """
     from pathlib import Path
 
@@ -149,7 +153,7 @@ def write_figures(ds, out) -> list:
         "campaign_distributions": figure_distributions(ds),
         "campaign_exceedance": figure_exceedance(ds),
     }
-    if "peak_f_factor" in ds.data_vars:
+    if {"peak_f_factor", "peak_f_factor_1km"} & set(ds.data_vars):
         figures["campaign_f_factor"] = figure_f_factor_authority(ds)
     written = []
     for stem, fig in figures.items():

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from aero.errors import StudyError
-from studies.campaign.parameters import GAMMA, WINDOW, CaseSetup
+from studies.campaign.parameters import GAMMA, CaseSetup
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,12 +46,13 @@ class CaseRun:
         """:class:`studies.encounter.EncounterResult` along the case's fixed path."""
         from studies.encounter import GlidePath, compute_encounter
 
+        start, end = self.setup.preset.window
         path = GlidePath(
             crossing_height=self.setup.crossing_height,
             gamma=GAMMA,
             lateral_offset=self.setup.lateral_offset,
-            start=-WINDOW,
-            end=WINDOW,
+            start=start,
+            end=end,
             spacing=self.spacing,
         )
         return compute_encounter(self.setup.field, self.coefficients, path=path)
@@ -166,6 +167,19 @@ METRICS: tuple[Metric, ...] = (
         "%",
         "largest |dC_m| along the path over the elevator authority, the paper's measure (Fig. 7)",
         lambda run: run.authority.peak_elevator_pct,
+    ),
+    Metric(
+        "peak_f_factor",
+        "-",
+        "largest F-factor (1/g) dW_x/dt - w/V along the path (aero.hazard.f_factor)",
+        lambda run: run.encounter.peak_f_factor,
+    ),
+    Metric(
+        "peak_f_factor_1km",
+        "-",
+        "largest 1-km average of the F-factor along the path (alerting: 0.105, "
+        "aero.hazard.F_FACTOR_ALERT; NaN if the path is shorter than 1 km)",
+        lambda run: run.encounter.peak_f_factor_1km,
     ),
     Metric(
         "peak_allocation_fraction",
@@ -292,8 +306,6 @@ class PendingMetric:
 
 #: Metrics the issue asks for that no engine on this branch computes yet.
 PENDING: tuple[PendingMetric, ...] = (
-    PendingMetric("peak_f_factor", "the F-factor of the non-axisymmetric wind work (issue 10)"),
-    PendingMetric("peak_f_factor_1km", "the F-factor of the non-axisymmetric wind work (issue 10)"),
     PendingMetric("peak_bank", "the six-degree-of-freedom simulation (issue 9)"),
     PendingMetric("peak_glide_path_deviation", "the six-degree-of-freedom simulation (issue 9)"),
     PendingMetric("peak_control_fraction", "the six-degree-of-freedom simulation (issue 9)"),

@@ -18,16 +18,22 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 from aero.errors import StudyError
 
-#: Ground-track half-window of every campaign path [m] (the encounter's default, +-3 km).
+#: Ground-track half-window of the paper-surrogate paths [m] (each preset's own window is
+#: used: the certification cases end at touchdown).
 WINDOW = 3000.0
 
 #: Glide-path angle of every campaign path [rad] (the paper's 3 deg).
 GAMMA = math.radians(3.0)
 
-#: Lowest crossing height that keeps the whole +-3 km window above the ground [m].
+#: Lowest crossing height that keeps a whole +-3 km window above the ground [m].
 MIN_CROSSING_HEIGHT = WINDOW * math.tan(GAMMA)
+
+#: Radius field of the models an ellipse can stretch (aero.cells.EllipticalCell).
+_RADIUS = {"Vicroy": "r_p", "OsegueraBowles": "R"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -205,6 +211,39 @@ def _lateral_models() -> tuple[str, ...]:
     return tuple(MODELS)
 
 
+def _apply_aspect(setup: CaseSetup, value: float) -> CaseSetup:
+    if value == 1.0:
+        return setup
+    from aero.cells import EllipticalCell
+
+    model = setup.field
+    r = getattr(model, _RADIUS[type(model).__name__])
+    return dataclasses.replace(setup, field=EllipticalCell(model, a=r, b=value * r))
+
+
+def _apply_orientation(setup: CaseSetup, value: float) -> CaseSetup:
+    if value == 0.0:
+        return setup
+    return dataclasses.replace(setup, field=dataclasses.replace(setup.field, orientation=value))
+
+
+def _apply_translation_speed(setup: CaseSetup, value: float) -> CaseSetup:
+    if value == 0.0:
+        return setup
+    from aero.fields import Translating
+
+    return dataclasses.replace(setup, field=Translating(setup.field, translation=(value, 0.0)))
+
+
+def _apply_translation_direction(setup: CaseSetup, value: float) -> CaseSetup:
+    if value == 0.0:
+        return setup
+    f = setup.field
+    c = float(f.translation[0])
+    moved = dataclasses.replace(f, translation=(c * math.cos(value), c * math.sin(value)))
+    return dataclasses.replace(setup, field=moved)
+
+
 def _apply_preset(setup: CaseSetup, value: str) -> CaseSetup:
     p = _preset(value)
     return dataclasses.replace(setup, preset=p, field=p.field, crossing_height=p.crossing_height)
@@ -271,12 +310,52 @@ PARAMETERS: tuple[Parameter, ...] = (
         lower_open=True,
     ),
     Parameter(
+        "aspect_ratio",
+        "-",
+        "ellipse of the cell: semi-axis across over along (the preset's radius), 1 = round "
+        "(Vicroy and Oseguera-Bowles cells; aero.cells.EllipticalCell)",
+        1.0,
+        apply=_apply_aspect,
+        lower=0.0,
+        upper=10.0,
+        lower_open=True,
+    ),
+    Parameter(
+        "orientation",
+        "rad",
+        "direction of the ellipse's first axis from north towards east (needs aspect_ratio != 1)",
+        0.0,
+        apply=_apply_orientation,
+        lower=-math.pi,
+        upper=math.pi,
+    ),
+    Parameter(
+        "translation_speed",
+        "m/s",
+        "speed at which the cell drifts (aero.fields.Translating; it is at its preset "
+        "position when the airplane is abeam it)",
+        0.0,
+        apply=_apply_translation_speed,
+        lower=0.0,
+        upper=100.0,
+    ),
+    Parameter(
+        "translation_direction",
+        "rad",
+        "direction of the drift from north towards east (needs translation_speed > 0)",
+        0.0,
+        apply=_apply_translation_direction,
+        lower=-math.pi,
+        upper=math.pi,
+    ),
+    Parameter(
         "crossing_height_m",
         "m",
-        "height of the 3 deg path abeam the microburst centre (default: the preset's)",
+        "height of the 3 deg path abeam the microburst centre (default: the preset's; "
+        "the path must stay above the ground over the preset's window)",
         None,
         apply=lambda s, v: dataclasses.replace(s, crossing_height=v),
-        lower=MIN_CROSSING_HEIGHT,
+        lower=-5000.0,
         upper=5000.0,
         resolve_default=lambda values: _preset(values["preset"]).crossing_height,
     ),
@@ -301,6 +380,67 @@ def parameter(name: str) -> Parameter:
         if p.name == name:
             return p
     raise StudyError(f"unknown parameter {name!r}; valid: {', '.join(PARAMETER_NAMES)}")
+
+
+def validate_design(columns: dict) -> None:
+    """Refuse a design with a case the engines cannot fly, before anything runs.
+
+    Parameters
+    ----------
+    columns : dict of str -> (n,) array
+        The design's columns by parameter name.
+
+    Raises
+    ------
+    aero.errors.StudyError
+        Naming the first case (its index) and the parameter: a scale factor or an ellipse
+        on a preset whose model has none, an orientation without an ellipse, a drift
+        direction without a drift, or a path below the ground in the preset's window.
+    """
+    presets = np.asarray(columns["preset"])
+    for name in sorted(set(presets.tolist())):
+        sel = presets == name
+        preset = _preset(name)
+        model = type(preset.field).__name__
+        idx = np.flatnonzero(sel)
+
+        def first(mask, idx=idx):
+            return int(idx[np.flatnonzero(mask)[0]])
+
+        for kind in ("strength", "size", "height"):
+            bad = columns[f"{kind}_scale"][sel] != 1.0
+            if bad.any() and model not in _SCALING:
+                raise StudyError(
+                    f"case {first(bad)}: {kind}_scale needs a preset whose model scales "
+                    f"(Vicroy, Oseguera-Bowles, vortex ring); {name!r} is a {model}"
+                )
+        ellipse = columns["aspect_ratio"][sel] != 1.0
+        if ellipse.any() and model not in _RADIUS:
+            raise StudyError(
+                f"case {first(ellipse)}: aspect_ratio needs a Vicroy or Oseguera-Bowles "
+                f"preset; {name!r} is a {model}"
+            )
+        bad = (columns["orientation"][sel] != 0.0) & ~ellipse
+        if bad.any():
+            raise StudyError(f"case {first(bad)}: orientation needs aspect_ratio != 1")
+        bad = (columns["translation_direction"][sel] != 0.0) & (
+            columns["translation_speed"][sel] == 0.0
+        )
+        if bad.any():
+            raise StudyError(
+                f"case {first(bad)}: translation_direction needs translation_speed > 0"
+            )
+        start, end = preset.window
+        h = columns["crossing_height_m"][sel]
+        low = h - max(start, end) * math.tan(GAMMA)
+        bad = (low < 0.0) | (h - min(start, end) * math.tan(GAMMA) < 0.0)
+        if bad.any():
+            k = first(bad)
+            need = max(start, end) * math.tan(GAMMA)
+            raise StudyError(
+                f"case {k}: crossing_height_m {columns['crossing_height_m'][k]:g} m puts the "
+                f"path below the ground in the window of preset {name!r} (needs >= {need:.1f} m)"
+            )
 
 
 def case_setup(values: tuple) -> CaseSetup:

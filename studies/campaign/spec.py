@@ -44,7 +44,7 @@ import numpy as np
 
 from aero.errors import StudyError
 from studies.campaign.metrics import DEFAULT_METRICS, metric
-from studies.campaign.parameters import PARAMETERS, parameter
+from studies.campaign.parameters import PARAMETERS, parameter, validate_design
 
 #: Designs a spec may ask for.
 DESIGNS: tuple[str, ...] = ("grid", "lhs", "montecarlo")
@@ -409,6 +409,7 @@ def build_design(spec: CampaignSpec) -> Design:
                 for key in set(keys)
             }
             columns[a.name] = np.array([table[key] for key in keys], dtype=np.float64)
+    validate_design(columns)
     out = []
     for p in PARAMETERS:
         col = columns[p.name]

@@ -106,9 +106,7 @@ def _is_array(value: Any) -> bool:
         return True
     if not isinstance(value, list):
         return False
-    return all(
-        v is None or isinstance(v, bool | int | float | str) or _is_array(v) for v in value
-    )
+    return all(v is None or isinstance(v, bool | int | float | str) or _is_array(v) for v in value)
 
 
 def _encode(value: Any, level: int) -> str:

@@ -55,14 +55,14 @@ def spec_dict(**campaign):
         (lambda d: d["campaign"].update(chunk_size=0), "chunk_size must be >= 1"),
         (lambda d: d["campaign"].update(design="sobol"), "unknown design 'sobol'"),
         (lambda d: d["campaign"].pop("seed"), "needs a seed"),
-        (lambda d: d["campaign"].update(metrics=["peak_f_factor"]), "not available yet"),
+        (lambda d: d["campaign"].update(metrics=["peak_bank"]), "not available yet"),
         (lambda d: d["campaign"].update(metrics=["peak_fun"]), "unknown metric 'peak_fun'"),
         (
             lambda d: d["parameters"].update(aircraft={"values": ["concorde"]}),
             "unknown value 'concorde'",
         ),
         (
-            lambda d: d["parameters"].update(crossing_height_m={"value": 100.0}),
+            lambda d: d["parameters"].update(crossing_height_m={"value": 9000.0}),
             "crossing_height_m must be in",
         ),
         (lambda d: d["parameters"].update(size_scale={"value": 0.0}), "size_scale must be in (0"),
@@ -78,6 +78,29 @@ def test_bad_spec_is_a_one_line_error(change, words):
         parse_spec(d, source="bad.toml")
     message = str(info.value)
     assert words in message and message.startswith("bad.toml: ") and "\n" not in message
+
+
+@pytest.mark.parametrize(
+    ("parameters", "words"),
+    [
+        ({"crossing_height_m": {"value": 100.0}}, "below the ground in the window of preset"),
+        (
+            {"preset": {"value": "cluster"}, "strength_scale": {"value": 1.2}},
+            "strength_scale needs a preset whose model scales",
+        ),
+        (
+            {"preset": {"value": "paper-ranges"}, "aspect_ratio": {"value": 0.5}},
+            "aspect_ratio needs a Vicroy or Oseguera-Bowles preset",
+        ),
+        ({"orientation": {"value": 0.3}}, "orientation needs aspect_ratio != 1"),
+        ({"translation_direction": {"value": 0.3}}, "needs translation_speed > 0"),
+    ],
+)
+def test_cases_the_engines_cannot_fly_are_refused_before_the_run(parameters, words):
+    d = {"campaign": {"design": "grid"}, "parameters": parameters}
+    with pytest.raises(StudyError, match="case 0: ") as info:
+        build_design(parse_spec(d))
+    assert words in str(info.value) and "\n" not in str(info.value)
 
 
 def test_grid_refuses_ranges_and_samples():
@@ -292,6 +315,54 @@ def test_roll_authority_is_mirror_symmetric_and_vanishes_on_the_axis(tmp_path):
     assert ds.peak_elevator_authority_pct.values[0] == pytest.approx(
         ds.peak_elevator_authority_pct.values[2], rel=1e-9
     )
+
+
+def test_an_ellipse_along_the_track_keeps_the_mirror_symmetry(tmp_path):
+    # An elliptical cell with an axis along the track (orientation 0 or 90 deg) is
+    # symmetric about the track: flown through its centre, a symmetric airplane feels no
+    # rolling moment (round-off of the solve only); turned 45 deg it does. The paper's
+    # 9 % roll on the centreline needs such an asymmetry (issue 10).
+    d = {
+        "campaign": {
+            "design": "grid",
+            "spacing_m": 100.0,
+            "chunk_size": 3,
+            "metrics": ["peak_roll_authority_pct", "peak_elevator_authority_pct"],
+        },
+        "lattice": dict(LATTICE),
+        "parameters": {
+            "aspect_ratio": {"value": 0.5},
+            "orientation": {"values": [0.0, math.pi / 2, math.pi / 4]},
+        },
+    }
+    run_campaign(parse_spec(d), tmp_path / "e.zarr", serial=True, progress=False)
+    roll = open_results(tmp_path / "e.zarr").peak_roll_authority_pct.values
+    assert roll[2] > 0.1  # percent: a real rolling moment at 45 deg
+    assert roll[0] < 1e-9 * roll[2] and roll[1] < 1e-9 * roll[2]
+
+
+def test_a_drift_across_the_track_breaks_the_symmetry(tmp_path):
+    # The drift enters through the field's time (aero.fields.Translating). A round cell
+    # drifting north, along the track, stays symmetric about it: no rolling moment on the
+    # centreline (round-off only); drifting east it is left of the track before the
+    # airplane passes and right after: a rolling moment a fixed round cell cannot give.
+    d = {
+        "campaign": {
+            "design": "grid",
+            "spacing_m": 100.0,
+            "chunk_size": 2,
+            "metrics": ["peak_roll_authority_pct"],
+        },
+        "lattice": dict(LATTICE),
+        "parameters": {
+            "translation_speed": {"value": 15.0},
+            "translation_direction": {"values": [0.0, math.pi / 2]},
+        },
+    }
+    run_campaign(parse_spec(d), tmp_path / "t.zarr", serial=True, progress=False)
+    along, across = open_results(tmp_path / "t.zarr").peak_roll_authority_pct.values
+    assert across > 0.1  # percent
+    assert along < 1e-9 * across
 
 
 # ---------------------------------------------------------------------------------------
