@@ -380,6 +380,16 @@ def _encounter_output(options, shared, aircraft: str, label: str, stem: str) -> 
             "average and the 0.105 alert level (TSO-C117a via secondary sources [R]).",
         ),
     ]
+    if stem:
+        # The path, the air data and the F-factor depend on the field and the path only:
+        # the same as the main section's, so not drawn twice; every other caption says
+        # which airplane.
+        same = (f"{stem}fig4_path", f"{stem}air_data", f"{stem}f_factor")
+        figs = [
+            ReportFigure(f.stem, f.figure, "With the vertical fin (twin-jet-fin): " + f.caption)
+            for f in figs
+            if f.stem not in same
+        ]
     cols, rows = offset.table()
     cols0, rows0 = on_axis.table()
     series = (

@@ -573,7 +573,11 @@ def test_downwash_lag_on_the_real_lattice():
     lo, hi = with_lag.elevator_band_pct
     assert with_lag.authority.peak_elevator_pct < plain.authority.peak_elevator_pct
     assert lo <= with_lag.authority.peak_elevator_pct <= plain.authority.peak_elevator_pct <= hi
-    assert with_lag.summary()["downwash_lag"]["deps_dalpha"] == lag.deps_dalpha
+    # the same downwash from another lattice solve of the same geometry (shared or fresh
+    # factorisation): equal to round-off, 1e-12
+    assert with_lag.summary()["downwash_lag"]["deps_dalpha"] == pytest.approx(
+        lag.deps_dalpha, rel=1e-12
+    )
 
 
 def test_sideslip_shear_matrix_against_a_solve_at_the_sideslip_and_the_crab():
