@@ -170,6 +170,15 @@ class EllipticalCell(WindField):
         return vel.T, grad.transpose(2, 0, 1)
 
 
+def _similarity(B: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """``B G[n] B^T`` for a stack ``G`` (n, 3, 3), as two (3n x 3) matrix products (a
+    stacked matmul of 3 x 3 matrices is several times slower)."""
+    n = G.shape[0]
+    right = (np.ascontiguousarray(G).reshape(3 * n, 3) @ B.T).reshape(n, 3, 3)  # G B^T
+    left = right.transpose(0, 2, 1).reshape(3 * n, 3) @ B.T  # rows of (B G B^T)^T
+    return left.reshape(n, 3, 3).transpose(0, 2, 1)
+
+
 def _tilt_matrix(tilt: float, azimuth: float) -> np.ndarray:
     """Ring-to-earth rotation: the ring's vertical axis tilted by ``tilt`` towards
     ``azimuth`` (its upper end moves towards the azimuth)."""
@@ -253,7 +262,7 @@ class TiltedRing(WindField):
         B = self._B
         rel = points - np.array([self.center[0], self.center[1], -self.Z_ring])
         vel0, grad0 = self._ring._evaluate(rel @ B)  # rel @ B = (B^T rel^T)^T
-        return vel0 @ B.T, B @ grad0 @ B.T
+        return vel0 @ B.T, _similarity(B, grad0)
 
     def _evaluate(self, points):
         _ground_check(type(self).__name__, -points[:, 2], points)
