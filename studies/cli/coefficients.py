@@ -359,17 +359,23 @@ def run(args) -> int:
 
         # Checked before the solve, so that a bad --out costs nothing and writes nothing.
         folder = OutputFolder.prepare(args.out, "coefficients", names=OUT_FILES)
-    aircraft = _load(args)
-    lattice = {"n_chord": args.n_chord, "n_span": args.n_span, "spacing": args.spacing}
-    coeffs = compute(
-        aircraft,
-        alpha=math.radians(args.alpha),
-        beta=math.radians(args.beta),
-        mach=args.mach,
-        **lattice,
-    )
-    if folder is not None:
-        _write_outputs(folder, aircraft, coeffs, args, lattice)
+    from studies.cli.progress import stages
+
+    with stages("coefficients", 3 if folder is not None else 2) as step:
+        step("reading the geometry")
+        aircraft = _load(args)
+        lattice = {"n_chord": args.n_chord, "n_span": args.n_span, "spacing": args.spacing}
+        step("lattice solve")
+        coeffs = compute(
+            aircraft,
+            alpha=math.radians(args.alpha),
+            beta=math.radians(args.beta),
+            mach=args.mach,
+            **lattice,
+        )
+        if folder is not None:
+            step("Fig. 3 and the tables")
+            _write_outputs(folder, aircraft, coeffs, args, lattice)
     if args.json:
         from studies.cli.jsonout import dumps
 
