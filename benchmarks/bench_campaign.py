@@ -99,7 +99,13 @@ def _same(path, ref, metrics) -> bool:
 
 
 def main(n: int = 240, rounds: int = 3) -> None:
+    import logging
+
     import distributed
+
+    for name in list(logging.root.manager.loggerDict):
+        if name.startswith("distributed"):
+            logging.getLogger(name).setLevel(logging.ERROR)  # start/stop notes, not timings
 
     from studies.campaign import run_campaign
     from studies.campaign.runner import configuration_coefficients

@@ -321,7 +321,7 @@ def run_campaign(
                 _run_serial(design, store, todo, bar, on_chunk, configs)
             elif todo:
                 _run_distributed(design, store, todo, bar, on_chunk, connected, configs)
-    status = np.asarray(store._status[:])
+    status = store.case_status()
     n_done = store.n_done()
     return CampaignRun(
         store=Path(out),

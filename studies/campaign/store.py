@@ -132,6 +132,10 @@ class CampaignStore:
         """(n_chunks,) bool: chunks whose values are all on disk."""
         return np.asarray(self._done[:], dtype=np.int8) == 1
 
+    def case_status(self) -> np.ndarray:
+        """(n_cases,) int8 status of every case (``STATUS_PENDING``, ``_DONE``, ``_REFUSED``)."""
+        return np.asarray(self._status[:], dtype=np.int8)
+
     def n_done(self) -> int:
         """Cases on disk (of done chunks)."""
         done = self.done_chunks()
