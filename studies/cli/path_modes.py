@@ -1,7 +1,7 @@
 """`windshear path-modes`: the lateral modes frozen at every point of an encounter path.
 
 The encounter path of a wind preset (the paper's 3 deg, 140 kt approach) gives the
-earth-axis gradient tensor at each point; the lateral model (``--model``) is frozen there
+earth-axis gradient tensor at each point; the lateral model (--model) is frozen there
 with the chosen shear terms. Printed: the Dutch-roll damping and roll-root changes along
 the path, the slow pair's structure and time scale, and whether each frozen eigenvalue
 means something (its time constant against the time in which the gradient changes).
@@ -140,7 +140,13 @@ def register(subparsers) -> None:
         help="lateral modes frozen at every point of an encounter path",
         description=__doc__.split("\n\n")[1],
     )
-    p.add_argument("--preset", choices=tuple(PRESETS), default="vicroy", help="wind preset")
+    p.add_argument(
+        "--preset",
+        choices=tuple(PRESETS),
+        default="vicroy",
+        metavar="NAME",
+        help="wind preset (default vicroy; windshear encounter --list-presets lists them)",
+    )
     p.add_argument(
         "--model",
         choices=("paper", "consistent"),

@@ -27,7 +27,7 @@ def test_every_command_has_a_description_and_help_on_every_option(name):
     for action in p._actions:
         if isinstance(action, argparse._HelpAction):
             continue
-        flag = action.option_strings[-1]
+        flag = action.option_strings[-1] if action.option_strings else action.dest
         assert action.help, f"{name} {flag} has no help"
         assert "``" not in action.help, f"{name} {flag}: reST markup in the help"
         if action.default not in (None, False) and action.default != argparse.SUPPRESS:
@@ -41,7 +41,9 @@ def test_aircraft_and_preset_help_list_the_names(name):
     assert all(n in options["--aircraft"].help for n in AIRCRAFT_NAMES)
     assert "see --help" not in options["--aircraft"].help
     if "--preset" in options:
-        assert all(n in options["--preset"].help for n in PRESETS)
+        # every name, or (with many presets) the option that lists them all
+        text = options["--preset"].help
+        assert all(n in text for n in PRESETS) or "--list-presets" in text
 
 
 def test_ranges_state_their_units():
