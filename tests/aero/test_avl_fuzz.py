@@ -125,8 +125,12 @@ def test_any_number_in_any_place(text, data):
 
 
 def _in_data(text: str, m) -> bool:
-    line = text[: m.start()].rsplit("\n", 1)[-1]
-    return "#" not in line and "!" not in line
+    """The number is data the reader uses: not in a comment, not in a BODY block (which
+    is skipped with a warning, its numbers unread - found by the long profile)."""
+    before = text[: m.start()]
+    line = before.rsplit("\n", 1)[-1]
+    in_body = before.rfind("\nBODY") > before.rfind("\nSURFACE")
+    return "#" not in line and "!" not in line and not in_body
 
 
 @given(st.binary(max_size=400))

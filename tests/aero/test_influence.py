@@ -18,7 +18,7 @@ from aero.geometry import Aircraft, Section, Surface
 from aero.influence import induced_velocities, influence_matrix
 from aero.lattice import build_lattice
 from aero.solver import _linearise_cached, compute_coefficients, linearise, solve
-from aero.vortex import CHUNK_BYTES, segment_velocity, semi_infinite_velocity
+from aero.vortex import segment_velocity, semi_infinite_velocity
 
 
 def reference_velocity(lattice, points, *, mach=0.0, skip_own=False):
@@ -217,20 +217,19 @@ def test_the_cache_finds_an_equal_lattice_and_keeps_states_apart(make_wing_tail)
 
 
 def test_memory_is_one_influence_matrix_plus_chunks(make_wing_tail):
-    ac = make_wing_tail(n_chord=6, n_span=60)  # 1080 panels: A is 9.3 MB
+    ac = make_wing_tail(n_chord=10, n_span=66)  # 1980 panels: A is 31 MB
     lat = build_lattice(ac)
     n = lat.n_panels
     tracemalloc.start()
     try:
-        linearise(lat, cache=False).coefficients(alpha=0.05)
+        linearise(lat, cache=False, workers=1).coefficients(alpha=0.05)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
     # A (8 n^2) once; besides it O(n) arrays (~200 n floats: unit solutions, velocities,
-    # force tensors) and the chunk temporaries (~25 of CHUNK_BYTES per worker thread, at
-    # most 4 threads): a second n x n array would add 9.3 MB and fail this
-    budget = 8 * n * n + 8 * 200 * n + 4 * 25 * CHUNK_BYTES
-    assert peak < budget, (peak / 2**20, budget / 2**20)
+    # force tensors, 3 MB here) and one thread's chunk temporaries (~25 of at most
+    # CHUNK_BYTES, 6 MB): 1.3 matrices at most; a second n x n array would make it 2.2
+    assert peak < 1.5 * 8 * n * n, peak / (8 * n * n)
 
 
 def test_solution_under_compressibility_away_from_zero_alpha_from_closed_forms(lattices):

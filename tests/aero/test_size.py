@@ -21,9 +21,10 @@ from aero.vortex import CHUNK_BYTES
 
 
 def test_a_mesh_past_the_limit_is_refused_with_the_estimate():
-    """The issue's case: --n-span 2000 on the twin-jet (it ran 12 s, then failed to
-    allocate 47.7 GiB)."""
-    lat = build_lattice(load_aircraft("twin-jet"), n_span=2000)
+    """The issue's case was --n-span 2000 on the twin-jet (it ran 12 s, then failed to
+    allocate 47.7 GiB); 700 (28,000 panels, 6.3 GB) is past the limit as well and builds
+    three times faster."""
+    lat = build_lattice(load_aircraft("twin-jet"), n_span=700)
     n = lat.n_panels
     with pytest.raises(ProblemSizeError) as err:
         linearise(lat)
@@ -60,7 +61,7 @@ def test_the_limit_can_be_lowered_and_raised(make_wing_tail):
 
 
 def test_the_memory_estimate_bounds_the_measured_peak(make_wing_tail):
-    lat = build_lattice(make_wing_tail(n_chord=6, n_span=50))
+    lat = build_lattice(make_wing_tail(n_chord=6, n_span=30))
     est = estimate_cost(lat)
     tracemalloc.start()
     try:
