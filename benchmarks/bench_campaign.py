@@ -130,12 +130,14 @@ def main(n: int = 240, rounds: int = 3) -> None:
             run_campaign(spec(12), tmp / f"warm{workers}.zarr", client=client, progress=False)
             clusters[workers] = (cluster, client, time.perf_counter() - t)
         times = {"loop": [], "serial": [], 1: [], 2: []}
+        cpu = []
         same = {"serial": True, 1: True, 2: True}
         blas = {}
         for r in range(rounds):  # interleaved rounds: a busy machine slows all modes alike
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             ref = plain_loop(s)
             times["loop"].append(time.perf_counter() - t)
+            cpu.append(time.process_time() - c)
             t = time.perf_counter()
             run_campaign(s, tmp / f"serial{r}.zarr", serial=True, progress=False)
             times["serial"].append(time.perf_counter() - t)
@@ -155,7 +157,8 @@ def main(n: int = 240, rounds: int = 3) -> None:
         )
         print(
             f"plain serial loop          {best['loop']:7.2f} s  {n / best['loop']:7.1f} "
-            "cases/s  (baseline)"
+            f"cases/s  (baseline; CPU {1e3 * min(cpu) / n:.1f} ms per case, which the "
+            "machine's load does not stretch)"
         )
         print(
             f"run_campaign(serial=True)  {best['serial']:7.2f} s  {n / best['serial']:7.1f} "
