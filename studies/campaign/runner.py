@@ -416,7 +416,20 @@ def _connect(workers, scheduler, client, connect_timeout):
         dashboard_address=":0",  # no fixed port (8787 may be taken): no warning
         silence_logs=logging.ERROR,
     )
-    return Client(cluster), cluster, "local"
+    connected = Client(cluster)
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class _IgnoreInterrupt(WorkerPlugin):
+        # Ctrl-C in a terminal reaches the whole process group: the local workers leave it
+        # to this process, which stops them (no traceback from each worker)
+        name = "windshear-ignore-sigint"
+
+        def setup(self, worker):
+            if threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    connected.register_plugin(_IgnoreInterrupt())
+    return connected, cluster, "local"
 
 
 def _distributed_configurations(client, design: Design, todo) -> dict:
