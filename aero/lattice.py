@@ -53,13 +53,15 @@ Dover, 1959, Sec. 6.4 (NACA 4-digit mean line).
 
 from __future__ import annotations
 
+import functools
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from aero.checks import frozen_array
 from aero.coefficients import Reference
-from aero.errors import GeometryError
+from aero.errors import GeometryError, ProblemSizeError
 from aero.geometry import COINCIDENT_TOL, Aircraft, Surface
 
 #: Vortex core radius as a fraction of the reference span (see aero.vortex).
@@ -253,6 +255,12 @@ class Lattice:
                 raise GeometryError("a mirror_plane needs a mirror image for every panel")
             object.__setattr__(self, "mirror_plane", float(self.mirror_plane))
 
+    @functools.cached_property
+    def strip_layout(self) -> StripLayout | None:
+        """The panels grouped by flat strip (see :class:`StripLayout`), or None if this
+        lattice is not laid out strip by strip (the solver then uses the general kernel)."""
+        return StripLayout.of(self)
+
     @property
     def n_panels(self) -> int:
         """Number of panels (horseshoes)."""
@@ -328,6 +336,133 @@ class Lattice:
                     v = c * v + s * np.cross(h, v) + (1.0 - c) * h * np.sum(h * v, axis=1)[:, None]
             out[k] = v
         return out
+
+
+@dataclass(frozen=True)
+class StripLayout:
+    """Panels of a lattice grouped by flat strip, for the strip-structured kernel.
+
+    Valid when the panels of every strip are consecutive (strip by strip in strip order)
+    and, within a strip, all control points share one (y, z), all bound midpoints another
+    and all bound-segment ends lie on the strip's two edges at one (y, z) each (exactly, as
+    :func:`build_lattice` lays out flat strips with edges along x).
+
+    Attributes
+    ----------
+    first, count : (n_strips,) int arrays
+        First panel and number of panels of each strip.
+    blocks : tuple of (int, int)
+        Runs [start, stop) of consecutive strips with the same panel count.
+    cp_yz, mid_yz, a_yz, b_yz : (n_strips, 2) arrays [m]
+        Body y, z of the control points, bound midpoints and the two edges of each strip.
+    """
+
+    first: np.ndarray
+    count: np.ndarray
+    blocks: tuple[tuple[int, int], ...]
+    cp_yz: np.ndarray
+    mid_yz: np.ndarray
+    a_yz: np.ndarray
+    b_yz: np.ndarray
+
+    @staticmethod
+    def of(lattice: Lattice) -> StripLayout | None:
+        """The layout of ``lattice``, or None if it is not strip-structured."""
+        si = lattice.strip_index
+        ns = lattice.n_strips
+        if np.any(np.diff(si) < 0) or si[0] != 0 or si[-1] != ns - 1:
+            return None
+        count = np.bincount(si, minlength=ns)
+        if np.any(count == 0):
+            return None
+        first = np.concatenate(([0], np.cumsum(count)[:-1]))
+        yz = {}
+        for name, pts in (
+            ("cp", lattice.control_points),
+            ("mid", lattice.bound_midpoints),
+            ("a", lattice.bound_a),
+            ("b", lattice.bound_b),
+        ):
+            per_strip = pts[first, 1:]
+            if not np.array_equal(pts[:, 1:], per_strip[si]):
+                return None
+            yz[name] = per_strip
+        change = np.nonzero(np.diff(count))[0] + 1
+        edges = np.concatenate(([0], change, [ns]))
+        blocks = tuple((int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True))
+        return StripLayout(
+            first=first,
+            count=count,
+            blocks=blocks,
+            cp_yz=yz["cp"],
+            mid_yz=yz["mid"],
+            a_yz=yz["a"],
+            b_yz=yz["b"],
+        )
+
+
+#: Most panels a lattice is built with (its matrix would need 8 TB; the solver's memory
+#: limit refuses far fewer, see aero.solver.estimate_cost): guards the building itself.
+MAX_PANELS = 1_000_000
+
+
+def _check_panel_count(aircraft: Aircraft, n_chord, n_span) -> None:
+    total = 0
+    for s in aircraft.surfaces:
+        nc = int(n_chord) if n_chord is not None else s.n_chord
+        if n_span is not None:
+            ns = int(n_span)
+        elif s.n_span is not None:
+            ns = s.n_span
+        else:
+            ns = sum(int(sec.n_span) for sec in s.sections[:-1])
+        total += nc * ns * (2 if s.y_duplicate is not None else 1)
+    if total > MAX_PANELS:
+        raise ProblemSizeError(
+            f"the lattice would have {total} panels, more than {MAX_PANELS} (its matrix "
+            f"alone would need {8.0 * min(total, 10**150) ** 2 / 1e12:.3g} TB): use fewer panels "
+            "(n_span, n_chord)"
+        )
+
+
+def _check_overlaps(cp: np.ndarray, surf: np.ndarray, aircraft: Aircraft) -> None:
+    """Refuse panels at the same place (a duplicated or overlapping surface makes the
+    influence matrix singular), naming the surfaces."""
+    tol = COINCIDENT_TOL * max(1.0, aircraft.b_ref)
+    key = np.round(cp / tol)
+    _, first, inverse, counts = np.unique(
+        key, axis=0, return_index=True, return_inverse=True, return_counts=True
+    )
+    dup = np.nonzero(counts[inverse.reshape(-1)] > 1)[0]
+    if dup.size == 0:
+        return
+    k = int(dup[np.argmax(dup != first[inverse.reshape(-1)][dup])])
+    j = int(first[inverse.reshape(-1)][k])
+    a, b = aircraft.surfaces[surf[j]].name, aircraft.surfaces[surf[k]].name
+    which = f"surface {a!r} overlaps itself" if a == b else f"surfaces {a!r} and {b!r} overlap"
+    raise GeometryError(
+        f"{which}: {dup.size} panels share their control points with another panel "
+        "(a duplicated SURFACE or section?), so the lattice equations are singular"
+    )
+
+
+def _check_control_extent(gains: np.ndarray, names: tuple[str, ...], aircraft) -> None:
+    """Warn about a control that deflects no panel (its derivatives would be zero)."""
+    for k, name in enumerate(names):
+        if np.any(gains[k]):
+            continue
+        where = [
+            s.name for s in aircraft.surfaces for sec in s.sections
+            if any(c.name == name for c in sec.controls)
+        ]  # fmt: skip
+        warnings.warn(
+            f"control {name!r} deflects no panel (declared on surface(s) "
+            f"{', '.join(repr(w) for w in dict.fromkeys(where))}): a control spans from a "
+            "section to the next section that declares it, and acts on panels whose control "
+            "point lies aft of the hinge; its derivatives are zero",
+            UserWarning,
+            stacklevel=3,
+        )
 
 
 def _surface_nodes(surface: Surface, n_span, space_override) -> list[np.ndarray]:
@@ -453,6 +588,7 @@ def build_lattice(
             )
         space_override = SPACING_CODES[spacing]
 
+    _check_panel_count(aircraft, n_chord, n_span)
     names = aircraft.control_names
     r_ref = aircraft.r_ref
     x_hat = np.array([1.0, 0.0, 0.0])
@@ -462,12 +598,14 @@ def build_lattice(
     }
     strips = {k: [] for k in ("centre", "chord", "width", "n0", "span")}
     pairs = []  # (first panel of a strip, first panel of its mirror image, panels per strip)
+    count = [0]  # panels added so far
 
     def add(corners, a, b, cp, normal, hinge, gain, surf, s_center, chord, width, n0, span):
         """Append one strip's panels (geometry axes) to the accumulators."""
         strip_id = len(strips["chord"])
         m = a.shape[0]
-        start = sum(x.shape[0] for x in panels["a"])
+        start = count[0]
+        count[0] += m
         panels["corners"].append(corners)
         panels["a"].append(a)
         panels["b"].append(b)
@@ -608,6 +746,8 @@ def build_lattice(
     for first, second, m in pairs:
         mirror_index[first : first + m] = np.arange(second, second + m)
         mirror_index[second : second + m] = np.arange(first, first + m)
+    _check_overlaps(body(cat(panels["cp"])), cat(panels["surf"]), aircraft)
+    _check_control_extent(gains, names, aircraft)
     planes = {s.y_duplicate for s in aircraft.surfaces}
     mirror_plane = None
     if None not in planes and len(planes) == 1:

@@ -36,6 +36,7 @@ from lateral.sweep import (
     sweep_values,
 )
 from studies.cli.jsonout import dumps
+from studies.report.common import counted
 
 
 def _pair(z) -> list[float]:
@@ -195,7 +196,28 @@ def _print_roots(title: str, d: dict) -> None:
     print(f"  MIL-F-8785C levels (Class III, Cat. C) [R]: {lv}")
 
 
+def _stage(args, name: str) -> None:
+    """Show the stage the command is in (studies.cli.progress; nothing off a terminal)."""
+    step = getattr(args, "stage", None)
+    if step is not None:
+        step(name)
+
+
+def _with_progress(command: str, total: int, run):
+    """``run(args)`` inside a progress line of ``total`` stages (``_stage`` names them)."""
+
+    def wrapped(args) -> int:
+        from studies.cli.progress import stages
+
+        with stages(command, total) as step:
+            args.stage = step
+            return run(args)
+
+    return wrapped
+
+
 def _run_lateral(args) -> int:
+    _stage(args, "building the model")
     from lateral.model import in_frame
 
     plane, _, _ = _airplane(args)
@@ -315,11 +337,13 @@ def _run_sweep(args) -> int:
     gradient_index(args.gradient)
     values = sweep_values(args.start, args.stop, args.step)
     folder = _out_folder(args, "sweep", SWEEP_FILES)
+    _stage(args, f"building the {args.model} model")
     plane, model, co = _airplane(args)
     args.terms = _terms(args, plane)
     base = _read_tensor(args.base, "--base")
     point = _read_tensor(args.point, "--point")
     attitude = _attitude(args.attitude)
+    _stage(args, f"sweeping {counted(len(values), 'point')}")
     sw = sweep_gradient(
         model,
         co,
@@ -339,6 +363,7 @@ def _run_sweep(args) -> int:
         "note": "relative to uniform flow; the paper: 15-25 % over representative ranges",
     }
     if args.terms == "paper":
+        _stage(args, "root locus")
         loop = rank_one_loop(
             model,
             co,
@@ -361,6 +386,7 @@ def _run_sweep(args) -> int:
             if lo <= k <= hi
         ] + [{"value": float(k), "omega": 0.0} for k in pts.zero_k if lo <= k <= hi]
     if args.out:
+        _stage(args, "writing figures")
         fine = sweep_gradient(
             model,
             co,
@@ -436,8 +462,10 @@ def _run_modemap(args) -> int:
     folder = _out_folder(args, "modemap", MODEMAP_FILES)
     x = np.linspace(args.x_range[0], args.x_range[1], args.n)
     y = np.linspace(args.y_range[0], args.y_range[1], args.n)
+    _stage(args, f"building the {args.model} model")
     plane, model, co = _airplane(args)
     args.terms = _terms(args, plane)
+    _stage(args, f"mode map of {args.n} x {args.n} points")
     mm = mode_map(
         model,
         co,
@@ -488,6 +516,7 @@ def _run_modemap(args) -> int:
         },
     }
     if folder is not None:
+        _stage(args, "writing the figure")
         from studies.report.figures.lateral import plot_mode_map
         from studies.report.figures.render import png_bytes
 
@@ -532,7 +561,8 @@ def _model_options(p) -> None:
         "--coefficients",
         choices=COEFFICIENT_SOURCES,
         default="lattice",
-        help="shear coefficients of --model paper: lattice (default) or lifting-line",
+        help="shear coefficients of --model paper: lattice (the --aircraft lattice at the "
+        "trim alpha, default) or lifting-line (closed-form, fast)",
     )
 
 
@@ -542,45 +572,126 @@ def _common(p) -> None:
         "--closure",
         choices=CLOSURES,
         default="2d",
-        help="closure rule for the other gradients (default 2d: dU/dX = -dW/dZ, the report's "
-        "Fig. 10; none: the swept gradient alone, which gives no spiral-yaw coupling)",
+        help="how the other gradients follow the swept one: 2d (dU/dX = -dW/dZ, default: the "
+        "report's Fig. 10), none (only it: with dW/dZ alone no spiral-yaw coupling forms), "
+        "axisymmetric (dU/dX = dV/dY = -dW/dZ / 2), point (the shape of the --point tensor)",
     )
-    p.add_argument("--base", metavar="G.json", help="base gradient tensor (earth axes, 1/s)")
-    p.add_argument("--point", metavar="G.json", help="tensor for --closure point")
+    p.add_argument(
+        "--base",
+        metavar="G.json",
+        help="base gradient tensor added to every point: a JSON 3 x 3 list [1/s], earth axes "
+        "(NED), G[i][j] = dU_i/dX_j, or an object with key G_e (default zero)",
+    )
+    p.add_argument(
+        "--point",
+        metavar="G.json",
+        help="gradient tensor whose shape --closure point follows (same format as --base)",
+    )
     p.add_argument(
         "--attitude",
         default="trim",
+        metavar="trim|level|DEG",
         help="reference attitude of the shear terms: trim (default, consistent with the "
-        "body-axis coefficients), level (the paper's theta = 0 simplification), or deg",
+        "body-axis coefficients), level (the paper's theta = 0 simplification), or a pitch "
+        "attitude in degrees",
     )
-
-    p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.add_argument("--out", metavar="DIR", help="write figures and JSON here")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="also write the figures (PNG) and data into DIR (new, empty or an earlier --out "
+        "of this command; nothing of yours is replaced)",
+    )
 
 
 def register(subparsers) -> None:
     """Add ``lateral``, ``sweep`` and ``modemap`` to the `windshear` parser."""
-    p = subparsers.add_parser("lateral", help="baseline lateral eigenvalues and calibration")
-    p.add_argument("--frame", choices=("stability", "body"), default="stability")
-    _model_options(p)
-    p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.set_defaults(func=_run_lateral)
-
-    p = subparsers.add_parser("sweep", help="eigenvalues over one wind gradient")
-    p.add_argument(
-        "--gradient", default="W_Z", help=f"earth-axis gradient, one of {', '.join(GRADIENT_NAMES)}"
+    p = subparsers.add_parser(
+        "lateral",
+        help="baseline lateral eigenvalues and calibration",
+        description="The lateral model of the twin-jet (1500 ft, 125 kt, trimmed level), "
+        "calibrated to the paper's baseline eigenvalues (--model paper: the rate damping "
+        "freed; --model consistent: the trimmed landing configuration's lattice, sideslip "
+        "derivatives and inertias freed): state matrix, eigenvalues with mode names, "
+        "damping, frequency and time constants, MIL-F-8785C levels, the lattice trim, the "
+        "rate-identity residual and the calibration report.",
     )
-    p.add_argument("--from", dest="start", type=float, default=-0.3, help="1/s")
-    p.add_argument("--to", dest="stop", type=float, default=0.3, help="1/s")
-    p.add_argument("--step", type=float, default=0.05, help="1/s (> 0)")
-    _common(p)
-    p.set_defaults(func=_run_sweep)
+    p.add_argument(
+        "--frame",
+        choices=("stability", "body"),
+        default="stability",
+        help="axes of the printed state space: stability (default) or body",
+    )
+    _model_options(p)
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(func=_with_progress("lateral", 1, _run_lateral))
 
-    p = subparsers.add_parser("modemap", help="mode structure over two wind gradients")
-    p.add_argument("--x", default="W_Z", help="x gradient (closure applies to it)")
-    p.add_argument("--y", default="W_X", help="y gradient")
-    p.add_argument("--x-range", nargs=2, type=float, default=(-0.3, 0.3), metavar=("A", "B"))
-    p.add_argument("--y-range", nargs=2, type=float, default=(-0.3, 0.3), metavar=("A", "B"))
-    p.add_argument("--n", type=int, default=101, help="points per axis")
+    p = subparsers.add_parser(
+        "sweep",
+        help="eigenvalues over one wind gradient",
+        description="Eigenvalues, mode names, counts and levels of the lateral model as one "
+        "earth-axis wind gradient runs from --from to --to in steps of --step (the paper's "
+        "Figs. 9-10: dW/dZ from -0.3 to 0.3 1/s in 0.05 steps), with the exact breakaway "
+        "points and imaginary-axis crossings of the root locus.",
+    )
+    p.add_argument(
+        "--gradient",
+        default="W_Z",
+        metavar="NAME",
+        help=f"earth-axis gradient, one of {', '.join(GRADIENT_NAMES)} (default W_Z)",
+    )
+    p.add_argument(
+        "--from",
+        dest="start",
+        type=float,
+        default=-0.3,
+        metavar="A",
+        help="first value [1/s] (default -0.3)",
+    )
+    p.add_argument(
+        "--to",
+        dest="stop",
+        type=float,
+        default=0.3,
+        metavar="B",
+        help="last value [1/s] (default 0.3)",
+    )
+    p.add_argument(
+        "--step", type=float, default=0.05, metavar="H", help="step [1/s], > 0 (default 0.05)"
+    )
     _common(p)
-    p.set_defaults(func=_run_modemap)
+    p.set_defaults(func=_with_progress("sweep", 5, _run_sweep))
+
+    p = subparsers.add_parser(
+        "modemap",
+        help="mode structure over two wind gradients",
+        description="The lateral mode structure (which roots are oscillatory, how many are "
+        "unstable, the MIL-F-8785C levels) on an N x N grid of two earth-axis wind "
+        "gradients, with the exact boundaries between the structures as curves.",
+    )
+    p.add_argument(
+        "--x",
+        default="W_Z",
+        metavar="NAME",
+        help="gradient along x, the one --closure applies to (default W_Z)",
+    )
+    p.add_argument("--y", default="W_X", metavar="NAME", help="gradient along y (default W_X)")
+    p.add_argument(
+        "--x-range",
+        nargs=2,
+        type=float,
+        default=(-0.3, 0.3),
+        metavar=("A", "B"),
+        help="range of the x gradient [1/s] (default -0.3 0.3)",
+    )
+    p.add_argument(
+        "--y-range",
+        nargs=2,
+        type=float,
+        default=(-0.3, 0.3),
+        metavar=("A", "B"),
+        help="range of the y gradient [1/s] (default -0.3 0.3)",
+    )
+    p.add_argument("--n", type=int, default=101, help="points per axis, 2 to 2000 (default 101)")
+    _common(p)
+    p.set_defaults(func=_with_progress("modemap", 4, _run_modemap))

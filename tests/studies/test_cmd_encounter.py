@@ -200,7 +200,8 @@ def test_cli_text_and_out_dir(stand_in_solver, capsys, tmp_path):
     assert "peak elevator authority" in text and "paper" in text
     pngs = sorted(p.name for p in (tmp_path / "enc").glob("*.png"))
     assert pngs == sorted(
-        f"encounter_{s}.png" for s in ("path", "air_data", "moments", "authority", "allocation")
+        f"encounter_{s}.png"
+        for s in ("path", "air_data", "moments", "authority", "allocation", "f_factor")
     )
     with open(tmp_path / "enc" / "encounter.csv") as fh:
         rows = list(csv.reader(fh))
@@ -451,3 +452,182 @@ def test_cli_bad_wind_file_exits_2(stand_in_solver, capsys, argv, message, tmp_p
     assert main(["encounter", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("windshear: error:") and message in err and err.count("\n") == 1
+
+
+def test_figure_defects_of_issue_12_stay_fixed(stand_in_solver):
+    """Issue 12, item 9: identical surface curves both visible and named; the air-data
+    legend outside the axes; round colour-bar ticks and an arrow scale on the path."""
+    from studies.encounter import run_encounter
+    from studies.report.figures import encounter as fe
+    from studies.report.figures.render import png_bytes
+
+    study = run_encounter(spacing=200.0, lateral_offset=150.0)
+    r = study.result
+    fig = fe.figure_allocation(study.allocation, r)
+    ax = fig.axes[1]
+    lines = ax.get_lines()
+    names = list(study.allocation.controls.names)
+    assert len(lines) == len(names)
+    styles = {(ln.get_linestyle(), ln.get_linewidth()) for ln in lines}
+    assert len(styles) == len(lines)  # no curve can hide exactly under another
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    curves = [np.asarray(ln.get_ydata()) for ln in lines]
+    for k in range(1, len(curves)):
+        equal = [j for j in range(k) if np.array_equal(curves[j], curves[k])]
+        if equal:
+            assert labels[k] == f"{names[k]} (= {names[equal[0]]})"
+
+    fig = fe.figure_air_data(r)
+    png_bytes(fig)  # lay out and draw
+    ax_g = fig.axes[2]
+    legend_box = ax_g.get_legend().get_window_extent()
+    assert legend_box.x0 >= ax_g.get_window_extent().x1  # beside the axes, covers nothing
+
+    fig = fe.figure_path(r, study.preset.field, n_x=20, n_h=10)
+    png_bytes(fig)
+    cbar_ax = fig.axes[1]
+    ticks = cbar_ax.get_yticks()
+    assert np.allclose(ticks, np.round(ticks))  # whole m/s, not 18.08 / 12.05 / 6.03
+    keys = [c for c in fig.axes[0].get_children() if type(c).__name__ == "QuiverKey"]
+    assert len(keys) == 1 and keys[0].text.get_text().endswith("m/s")
+
+
+def test_roll_and_elevator_on_one_track(stand_in_solver):
+    from studies.encounter import closest_to_paper, run_encounter, track_authorities
+
+    coeffs = stand_in_coefficients(math.radians(3.0))
+    names = ("vicroy", "elliptical", "cluster", "tilted-ring", "translating-crosswind")
+    rows = track_authorities(coeffs, names, spacing=50.0)
+    by_name = {r.preset: r for r in rows}
+    # each row is one run_encounter on the same track: both peaks from that run
+    for name in ("vicroy", "elliptical"):
+        study = run_encounter(preset=name, spacing=50.0, coefficients=coeffs)
+        assert by_name[name].peak_roll_pct == study.authority.peak_roll_pct
+        assert by_name[name].peak_elevator_pct == study.authority.peak_elevator_pct
+        assert by_name[name].peak_f_factor == study.result.peak_f_factor
+    # on its axis the axisymmetric field rolls nothing (symmetric airplane; rounding of
+    # a zero lateral gradient only), every non-axisymmetric case does
+    assert by_name["vicroy"].peak_roll_pct < 1e-9
+    assert by_name["vicroy"].distance_to_paper == math.inf
+    for name in names[1:]:
+        assert by_name[name].peak_roll_pct > 1e-3, name
+    best = closest_to_paper(rows)
+    assert best.distance_to_paper == min(r.distance_to_paper for r in rows)
+    assert best.category == "non-axisymmetric"
+
+
+def test_fig5_on_the_axis_shows_round_off_as_zero_and_the_f_factor_figure(stand_in_solver):
+    from studies.encounter import run_encounter
+    from studies.report.figures import encounter as fe
+
+    r = run_encounter(spacing=100.0).result  # vicroy, through the axis
+    lateral = np.abs(r.increments[:, ROWS.index("C_l")]).max()
+    assert lateral < 1e-12 * np.abs(r.increments[:, ROWS.index("C_m")]).max()
+    fig = fe.figure_increments(r)
+    roll_ax, pitch_ax, yaw_ax = fig.axes
+    for ax in (roll_ax, yaw_ax):
+        assert np.all(ax.lines[0].get_ydata() == 0.0)
+        assert any("round-off" in t.get_text() for t in ax.texts)
+    np.testing.assert_array_equal(pitch_ax.lines[0].get_ydata(), r.increments[:, ROWS.index("C_m")])
+    assert not pitch_ax.texts
+    fig = fe.figure_f_factor(r)
+    (ax,) = fig.axes
+    np.testing.assert_array_equal(ax.lines[0].get_ydata(), r.f_factor)
+    np.testing.assert_array_equal(ax.lines[1].get_ydata(), r.f_factor_1km)
+    assert ax.lines[2].get_ydata()[0] == 0.105
+
+
+def test_downwash_lag_on_the_real_lattice():
+    """The lattice's downwash gradient at the tail against the classical far-field value,
+    and the lag's effect on C_m_w_x and on the encounter."""
+    pytest.importorskip("aero.solver")
+    import dataclasses
+
+    from aero.aircraft import load_aircraft
+    from aero.coefficients import COLUMNS
+    from aero.solver import compute_coefficients
+    from studies.encounter import run_encounter, tail_downwash_lag
+
+    plane = load_aircraft("twin-jet")
+    alpha = math.radians(3.0)
+    lag = tail_downwash_lag(plane, alpha=alpha, n_chord=4, n_span=12)
+    wing = dataclasses.replace(plane, surfaces=(plane.surfaces[0],))
+    a_w = compute_coefficients(wing, alpha=alpha, beta=0.0, n_chord=4, n_span=12).alpha_beta[0, 0]
+    aspect = plane.b_ref**2 / plane.S_ref
+    far = 2.0 * a_w / (math.pi * aspect)  # elliptic-loading far-wake value (Etkin)
+    # The downwash grows downstream to its far-wake value and is smaller off the wake
+    # plane: the tail, about one semispan behind and 1.5 m above, sees 60-100 % of it.
+    assert 0.6 * far <= lag.deps_dalpha <= far
+    full = compute_coefficients(plane, alpha=alpha, beta=0.0, n_chord=4, n_span=12)
+    lagged = lag.apply(full)
+    j, m = COLUMNS.index("w_x"), ROWS.index("C_m")
+    tail = alpha * lag.tail_C[m, j] + lag.tail_D[m, j]
+    # only the w_x column changes, by deps x the tail part (algebra: rounding only)
+    assert lagged.shear[m, j] == pytest.approx(full.shear[m, j] - lag.deps_dalpha * tail, rel=1e-12)
+    others = [k for k in range(9) if k != j]
+    np.testing.assert_array_equal(lagged.shear[:, others], full.shear[:, others])
+    # the tail carries most of C_m_w_x (the wing sits at the moment reference)
+    assert abs(tail) > 0.8 * abs(full.shear[m, j])
+    plain = run_encounter(spacing=100.0, n_chord=4, n_span=12)
+    with_lag = run_encounter(spacing=100.0, n_chord=4, n_span=12, downwash_lag=True)
+    lo, hi = with_lag.elevator_band_pct
+    assert with_lag.authority.peak_elevator_pct < plain.authority.peak_elevator_pct
+    assert lo <= with_lag.authority.peak_elevator_pct <= plain.authority.peak_elevator_pct <= hi
+    # the same downwash from another lattice solve of the same geometry (shared or fresh
+    # factorisation): equal to round-off, 1e-12
+    assert with_lag.summary()["downwash_lag"]["deps_dalpha"] == pytest.approx(
+        lag.deps_dalpha, rel=1e-12
+    )
+
+
+def test_sideslip_shear_matrix_against_a_solve_at_the_sideslip_and_the_crab():
+    """The sideslip slope of the shear matrix against the lattice solved at the sideslip
+    (cross-group entries, odd in beta), its use along the path, and the crab."""
+    pytest.importorskip("aero.solver")
+    from aero.aircraft import load_aircraft
+    from aero.coefficients import COLUMNS
+    from aero.solver import compute_coefficients
+    from studies.encounter import (
+        GlidePath,
+        compute_encounter,
+        run_encounter,
+        sideslip_shear_slope,
+    )
+
+    plane = load_aircraft("twin-jet")
+    alpha = math.radians(3.0)
+    mesh = dict(n_chord=4, n_span=12)
+    base = compute_coefficients(plane, alpha=alpha, beta=0.0, **mesh)
+    slope = sideslip_shear_slope(plane, alpha=alpha, **mesh)
+    beta = math.radians(-4.75)
+    at_beta = compute_coefficients(plane, alpha=alpha, beta=beta, **mesh)
+    pitch_rows = [ROWS.index(k) for k in ("C_L", "C_D", "C_m")]
+    lat_rows = [ROWS.index(k) for k in ("C_Y", "C_l", "C_n")]
+    pitch_cols = [COLUMNS.index(k) for k in ("u_x", "u_z", "v_y", "w_x", "w_z")]
+    lat_cols = [COLUMNS.index(k) for k in ("u_y", "v_x", "v_z", "w_y")]
+    odd = np.zeros((6, 9), dtype=bool)
+    odd[np.ix_(pitch_rows, lat_cols)] = True
+    odd[np.ix_(lat_rows, pitch_cols)] = True
+    change = at_beta.shear - base.shear
+    # Odd in beta: no beta^2 term, the linear prediction misses O(beta^3), about
+    # beta^2/6 = 0.1 % of the change (and the 1-deg difference step, 0.005 %): allow 1 %.
+    err = change[odd] - beta * slope[odd]
+    assert np.abs(err).max() < 0.01 * np.abs(change[odd]).max()
+    assert np.abs(change[odd]).max() > 0.1  # a real change, not round-off
+    # along a path in a crosswind: the correction is (beta - beta_c) slope . g l / 2V
+    G = np.zeros((3, 3))
+    G[2, 0], G[0, 2], G[2, 1] = 0.01, -0.01, 0.004
+    field = wind.LinearWind([0.0, 6.0, 0.0], G)
+    path = GlidePath(crossing_height=400.0, spacing=500.0)
+    plain = compute_encounter(field, base, path=path)
+    lin = compute_encounter(field, base, path=path, shear_beta=slope)
+    g = lin.G_b.reshape(-1, 9)
+    extra = lin.beta[:, None] * (g @ slope.T) * base.reference.row_lengths / (2 * lin.V[:, None])
+    # the same products in another order: 1e-12 of the largest increment
+    np.testing.assert_allclose(
+        lin.increments, plain.increments + extra, rtol=0, atol=1e-12 * np.abs(extra).max()
+    )
+    # crabbed into the wind at the window's start: no sideslip there
+    study = run_encounter(preset="translating-crosswind", spacing=200.0, crab=True, **mesh)
+    assert abs(study.result.beta[0]) < 1e-12
+    assert study.result.path.psi != study.result.path.heading
