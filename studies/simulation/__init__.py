@@ -1,0 +1,54 @@
+"""Six-degree-of-freedom closed-loop simulation of an approach through a wind field.
+
+The engine of ``windshear simulate``: :func:`setup_approach` (the airplane trimmed on the
+glide path, the wind, the limits), :func:`design_fcs` (an LQR glide-path and localizer
+tracker designed with python-control on the linearised model), :func:`simulate`
+(fixed-step RK4 of the closed loop, the wind and its gradient at the c.g. at every stage)
+-> :class:`SimulationResult` (time histories) -> :meth:`SimulationResult.summary`
+(:class:`RunSummary`, the peak figures).
+
+Example
+-------
+>>> from studies.simulation import setup_approach, simulate   # doctest: +SKIP
+>>> approach = setup_approach(preset="vicroy")                 # doctest: +SKIP
+>>> run = simulate(approach, terms="paper", duration=60.0)     # doctest: +SKIP
+>>> run.summary().peak_bank                                    # doctest: +SKIP
+"""
+
+from studies.simulation.approach import (
+    CONTROLS,
+    SURFACES,
+    ActuatorLimits,
+    Approach,
+    PathLine,
+    actuator_limits,
+    setup_approach,
+)
+from studies.simulation.fcs import FlightControl, design_fcs
+from studies.simulation.integrate import DEFAULT_DT, ClosedLoop, initial_state, simulate
+from studies.simulation.result import (
+    EXTENDED_STATES,
+    RunSummary,
+    SimulationError,
+    SimulationResult,
+)
+
+__all__ = [
+    "CONTROLS",
+    "SURFACES",
+    "ActuatorLimits",
+    "Approach",
+    "PathLine",
+    "actuator_limits",
+    "setup_approach",
+    "FlightControl",
+    "design_fcs",
+    "DEFAULT_DT",
+    "ClosedLoop",
+    "initial_state",
+    "simulate",
+    "EXTENDED_STATES",
+    "RunSummary",
+    "SimulationError",
+    "SimulationResult",
+]
