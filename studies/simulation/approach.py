@@ -321,7 +321,10 @@ def setup_approach(
     airspeed = finite_number(airspeed, "airspeed", "m/s", StudyError)
     if airspeed <= 0.0:
         raise StudyError(f"airspeed must be > 0 m/s, got {airspeed} m/s")
-    window = (window[0] if start is None else float(start), window[1] if end is None else float(end))
+    window = (
+        window[0] if start is None else float(start),
+        window[1] if end is None else float(end),
+    )
     if not window[0] < window[1]:
         raise StudyError(f"the window must have start < end, got {window} m")
     chi = float(heading)

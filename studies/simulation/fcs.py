@@ -99,14 +99,14 @@ def position_jacobian(path, x) -> np.ndarray:
 
 def design_plant(body: RigidBody, x0, inputs0, surface_index, path, limits):
     """(A, B) of the design state (module docstring) at trim ``x0``, ``inputs0``."""
-    A9, B9 = jacobian(body, x0, inputs0)
+    a9, b9 = jacobian(body, x0, inputs0)
     n = len(DESIGN_STATES)
     A = np.zeros((n, n))
     B = np.zeros((n, 4))
     si = list(surface_index)
-    A[0:9, 0:9] = A9
-    A[0:9, 9:12] = B9[:, si]
-    A[0:9, 12] = B9[:, -1]
+    A[0:9, 0:9] = a9
+    A[0:9, 9:12] = b9[:, si]
+    A[0:9, 12] = b9[:, -1]
     tau = limits.servo_time_constant
     A[9:12, 9:12] = -np.eye(3) / tau
     B[9:12, 0:3] = np.eye(3) / tau

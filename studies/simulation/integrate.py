@@ -57,9 +57,7 @@ class ClosedLoop:
         """(17,) FCS design state of the extended state ``z``."""
         f = self.fcs
         coords = self.rows @ (z[0:3] - self.origin)
-        return np.concatenate(
-            [z[3:12] - f.x_trim, z[12:16] - f.nu0, coords[1:3], z[16:18]]
-        )
+        return np.concatenate([z[3:12] - f.x_trim, z[12:16] - f.nu0, coords[1:3], z[16:18]])
 
     def commands(self, z) -> np.ndarray:
         """(4,) commands after the position limits: surfaces [rad], thrust [N]."""

@@ -168,7 +168,8 @@ class SimulationResult:
         """(n,) F-factor at the c.g. (:func:`aero.hazard.f_factor`)."""
         from aero.hazard import f_factor
 
-        return f_factor(self.wind_e, self.grad_e, self.rate_e, self.ground_velocity_e, self.airspeed)
+        vel = self.ground_velocity_e
+        return f_factor(self.wind_e, self.grad_e, self.rate_e, vel, self.airspeed)
 
     def summary(self) -> RunSummary:
         """The peak figures of this run."""
