@@ -45,8 +45,9 @@ THRUST_TIME_CONSTANT = 1.5
 #: [R, recalled]), no lapse with speed at 140 kt [A]. The smallest is zero (idle) [A].
 MAX_THRUST = 2.0 * 14_000.0 * LBF
 #: Range of angle of attack [rad] and sideslip [rad] the linear coefficients are taken to
-#: hold in [A]: alpha -5..15 deg (the flapped wing stalls near 15 deg), |beta| <= 15 deg.
-ALPHA_RANGE = (math.radians(-5.0), math.radians(15.0))
+#: hold in [A]: alpha -10..15 deg (the flapped wing stalls near 15 deg; with 34 deg of flap
+#: the flow stays attached on the lower side to about -10 deg), |beta| <= 15 deg.
+ALPHA_RANGE = (math.radians(-10.0), math.radians(15.0))
 BETA_LIMIT = math.radians(15.0)
 
 

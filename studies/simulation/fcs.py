@@ -17,7 +17,11 @@ the loops: pitch and glide-path hold on elevator and throttle, bank, heading and
 on the aileron, yaw damping and turn coordination on the rudder.
 
 Weights by Bryson's rule (``Q = diag(1/x_max^2)``, ``R = diag(1/u_max^2)``) with the
-largest acceptable excursions of :data:`STATE_SCALES` and :data:`INPUT_SCALES` [A].
+largest acceptable excursions of :data:`STATE_SCALES` and :data:`INPUT_SCALES` [A]. They
+favour airspeed and angle of attack (3 m/s each way) over the path (30 m vertically, 20 m
+across): in a strong microburst a tracker that holds the path tightly drives the angle of
+attack out of the linear range (tried on the "vicroy" preset: 3 m on the path took alpha
+past -13 deg in the updraft ahead of the core).
 """
 
 from __future__ import annotations
@@ -38,14 +42,16 @@ DESIGN_STATES: tuple[str, ...] = (
 )  # fmt: skip
 #: Largest acceptable excursion of each design state (Bryson's rule) [A], SI.
 STATE_SCALES: tuple[float, ...] = (
-    2.0, 3.0, 2.0,
+    3.0, 5.0, 3.0,
     math.radians(10.0), math.radians(5.0), math.radians(5.0),
-    math.radians(15.0), math.radians(5.0), math.radians(10.0),
+    math.radians(15.0), math.radians(10.0), math.radians(20.0),
     math.radians(20.0), math.radians(15.0), math.radians(20.0), 40e3,
-    10.0, 3.0, 60.0, 15.0,
+    20.0, 30.0, 200.0, 300.0,
 )  # fmt: skip
 #: Largest acceptable command excursions [A]: aileron, elevator, rudder [rad], thrust [N].
-INPUT_SCALES: tuple[float, ...] = (math.radians(10.0), math.radians(5.0), math.radians(10.0), 30e3)
+INPUT_SCALES: tuple[float, ...] = (
+    math.radians(10.0), math.radians(10.0), math.radians(10.0), 30e3,
+)  # fmt: skip
 
 
 @dataclass(frozen=True)

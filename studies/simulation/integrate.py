@@ -67,6 +67,19 @@ class ClosedLoop:
         out[3] = min(max(nu[3], 0.0), self.t_max)
         return out
 
+    def commands_rows(self, Z) -> np.ndarray:
+        """(n, 4) commands of extended states ``Z`` (n, 18) (vectorised :meth:`commands`)."""
+        f = self.fcs
+        coords = (Z[:, 0:3] - self.origin) @ self.rows.T
+        xi = np.concatenate(
+            [Z[:, 3:12] - f.x_trim, Z[:, 12:16] - f.nu0, coords[:, 1:3], Z[:, 16:18]], axis=1
+        )
+        nu = f.nu0 - xi @ f.K.T
+        out = np.empty_like(nu)
+        out[:, :3] = np.clip(nu[:, :3], self.lower, self.upper)
+        out[:, 3] = np.clip(nu[:, 3], 0.0, self.t_max)
+        return out
+
     def derivative(self, z, sample: WindSample) -> np.ndarray:
         """(18,) time derivative of the extended state in the wind ``sample``."""
         cmd = self.commands(z)
@@ -126,6 +139,17 @@ def _check(z, t, approach: Approach) -> str | None:
     return None
 
 
+#: Steps integrated per batched wind evaluation of the fast engine.
+BLOCK_STEPS = 32
+#: The fast engine repeats a block until its stage positions move less than this [m]
+#: between passes; the wind is then that at the c.g. to |grad G| * 1e-7 m in the gradient
+#: (below 1e-10 1/s in the presets) and to second order in the velocity.
+WIND_TOLERANCE = 1e-7
+#: Passes of a block before the fast engine gives the block to the reference engine.
+MAX_PASSES = 12
+ENGINES = ("fast", "reference")
+
+
 def simulate(
     approach: Approach,
     *,
@@ -135,6 +159,7 @@ def simulate(
     fcs: FlightControl | None = None,
     z0=None,
     progress: bool = False,
+    engine: str = "fast",
 ) -> SimulationResult:
     """Fly the closed loop through the approach's wind field with fixed-step RK4.
 
@@ -150,6 +175,11 @@ def simulate(
     fcs : FlightControl or None, keyword (None: :func:`design_fcs` of the approach)
     z0 : (18,) initial extended state or None (the trimmed start)
     progress : bool, keyword, show a tqdm progress bar
+    engine : {"fast", "reference"}, keyword
+        "reference" evaluates :func:`lateral.rigid_body.state_derivative` and the wind
+        field at every RK4 stage, one call each; "fast" runs the compiled kernel of
+        :mod:`studies.simulation.kernel` on blocks of :data:`BLOCK_STEPS` steps with one
+        batched wind evaluation per pass (same equations; tests hold the two together).
 
     Returns
     -------
@@ -169,11 +199,13 @@ def simulate(
 
     from aero.errors import StudyError
 
+    if engine not in ENGINES:
+        raise StudyError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     if not (isinstance(dt, int | float) and math.isfinite(dt) and dt > 0.0):
         raise StudyError(f"dt must be > 0 s, got {dt!r} s")
     if duration is None:
         duration = approach.default_duration
-    if not (math.isfinite(duration) and duration > 0.0):
+    if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0.0):
         raise StudyError(f"duration must be > 0 s, got {duration!r} s")
     n = int(round(duration / dt))
     if n < 1 or n > 10_000_000:
@@ -182,51 +214,18 @@ def simulate(
     fcs = design_fcs(approach) if fcs is None else fcs
     loop = ClosedLoop(approach, body, fcs)
     z = initial_state(approach, fcs) if z0 is None else np.array(z0, dtype=float)
-    wind, t_off = approach.wind, approach.time_offset
-    Z = np.empty((n + 1, 18))
-    C = np.empty((n + 1, 4))
-    W = np.empty((n + 1, 3))
-    G = np.empty((n + 1, 3, 3))
-    R = np.empty((n + 1, 3))
-    failure = None
-    k_done = 0
+    if z.shape != (18,) or not np.all(np.isfinite(z)):
+        raise StudyError(f"z0 must be 18 finite numbers, got shape {z.shape}")
+    rec = _Record(n)
     with tqdm(total=n, disable=not progress, desc=f"simulate {terms}", unit="step") as bar:
-        for k in range(n + 1):
-            t = k * dt
-            Z[k] = z
-            C[k] = loop.commands(z)
-            try:
-                s1 = _wind_sample(wind, z[:3], t + t_off)
-            except WindshearError as exc:
-                failure = (f"the wind field failed ({exc})", t, z[:3])
-                break
-            W[k], G[k], R[k] = s1.vel_e, s1.grad_e, s1.rate_e
-            k_done = k + 1
-            problem = _check(z, t, approach)
-            if problem is not None:
-                failure = (problem, t, z[:3])
-                break
-            if k == n:
-                break
-            try:
-                k1 = loop.derivative(z, s1)
-                za = z + 0.5 * dt * k1
-                k2 = loop.derivative(za, _wind_sample(wind, za[:3], t + 0.5 * dt + t_off))
-                zb = z + 0.5 * dt * k2
-                k3 = loop.derivative(zb, _wind_sample(wind, zb[:3], t + 0.5 * dt + t_off))
-                zc = z + dt * k3
-                k4 = loop.derivative(zc, _wind_sample(wind, zc[:3], t + dt + t_off))
-            except WindshearError as exc:
-                failure = (f"the step failed ({exc})", t, z[:3])
-                break
-            z = z + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            if k % 100 == 99:
-                bar.update(100)
-        bar.update(n - bar.n)
-    m = max(k_done, 1)
-    result = _result(approach, loop, Z[:m], C[:m], W[:m], G[:m], R[:m], dt, terms, failure)
-    if failure is not None:
-        what, t, pos = failure
+        if engine == "reference":
+            _run_reference(loop, z, 0, n, dt, rec, bar)
+        else:
+            _run_fast(loop, z, n, dt, rec, bar)
+    m = max(rec.done, 1)
+    result = _result(approach, loop, rec, m, dt, terms)
+    if rec.failure is not None:
+        what, t, pos = rec.failure
         raise SimulationError(
             f"{what} at t = {t:.2f} s, position X = {pos[0]:.1f} m, Y = {pos[1]:.1f} m, "
             f"h = {-pos[2]:.1f} m ({terms} terms)",
@@ -237,26 +236,211 @@ def simulate(
     return result
 
 
-def _result(approach, loop, Z, C, W, G, R, dt, terms, failure) -> SimulationResult:
-    n = Z.shape[0]
-    if W.shape[0] < n:  # the wind failed at the last sample: no wind recorded there
-        pad = n - W.shape[0]
-        W = np.vstack([W, np.full((pad, 3), np.nan)])
-    frac = np.empty((n, 4))
+class _Record:
+    """Preallocated time histories; ``done`` samples are valid."""
+
+    def __init__(self, n: int):
+        self.Z = np.full((n + 1, 18), np.nan)
+        self.W = np.full((n + 1, 3), np.nan)
+        self.G = np.full((n + 1, 3, 3), np.nan)
+        self.R = np.full((n + 1, 3), np.nan)
+        self.done = 0
+        self.failure = None
+        self.sampling_error = 0.0
+
+
+def _run_reference(loop: ClosedLoop, z, k0: int, n: int, dt: float, rec: _Record, bar, *,
+                   stop: int | None = None) -> np.ndarray:  # fmt: skip
+    """Stage-by-stage RK4 from sample ``k0`` (state ``z``) to ``stop`` (default ``n``)."""
+    approach = loop.approach
+    wind, t_off = approach.wind, approach.time_offset
+    stop = n if stop is None else stop
+    for k in range(k0, stop + 1):
+        t = k * dt
+        rec.Z[k] = z
+        try:
+            s1 = _wind_sample(wind, z[:3], t + t_off)
+        except WindshearError as exc:
+            rec.failure = (_wind_failure(exc, z), t, z[:3])
+            rec.done = k + 1
+            return z
+        rec.W[k], rec.G[k], rec.R[k] = s1.vel_e, s1.grad_e, s1.rate_e
+        rec.done = k + 1
+        problem = _check(z, t, approach)
+        if problem is not None:
+            rec.failure = (problem, t, z[:3])
+            return z
+        if k == stop:
+            break
+        try:
+            k1 = loop.derivative(z, s1)
+            za = z + 0.5 * dt * k1
+            k2 = loop.derivative(za, _wind_sample(wind, za[:3], t + 0.5 * dt + t_off))
+            zb = z + 0.5 * dt * k2
+            k3 = loop.derivative(zb, _wind_sample(wind, zb[:3], t + 0.5 * dt + t_off))
+            zc = z + dt * k3
+            k4 = loop.derivative(zc, _wind_sample(wind, zc[:3], t + dt + t_off))
+        except WindshearError as exc:
+            rec.failure = (_wind_failure(exc, z), t, z[:3])
+            return z
+        z = z + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        if k % 100 == 99:
+            bar.update(min(100, n - bar.n))
+    return z
+
+
+def _wind_failure(exc, z) -> str:
+    if -z[2] < 0.0:
+        return "the airplane crossed below the ground"
+    return f"the wind field failed ({exc})"
+
+
+_STAGE = np.array([0.0, 0.5, 0.5, 1.0])
+
+
+def _predict(history: np.ndarray, m: int, dt: float, velocity: np.ndarray) -> np.ndarray:
+    """(m, 4, 3) predicted stage positions from the last positions ``history`` (k, 3),
+    newest last (quadratic extrapolation; with one position, ``velocity``)."""
+    x = history[-1]
+    if history.shape[0] >= 3:
+        v = (3.0 * history[-1] - 4.0 * history[-2] + history[-3]) / (2.0 * dt)
+        a = (history[-1] - 2.0 * history[-2] + history[-3]) / dt**2
+    else:
+        v, a = velocity, np.zeros(3)
+    tau = (np.arange(m)[:, None] + _STAGE[None, :]) * dt
+    return x + tau[..., None] * v + 0.5 * tau[..., None] ** 2 * a
+
+
+def _run_fast(loop: ClosedLoop, z, n: int, dt: float, rec: _Record, bar) -> None:
+    """Blocks of compiled RK4 steps with batched wind evaluations (module docstring)."""
+    from studies.simulation import kernel
+
+    approach = loop.approach
+    wind, t_off = approach.wind, approach.time_offset
+    packed = kernel.pack_body(loop.body)
+    fcs_vec, gain, idx = kernel.pack_fcs(loop)
+    steady = wind.is_steady
+    k = 0
+    rec.Z[0] = z
+    try:
+        s0 = _wind_sample(wind, z[:3], t_off)
+    except WindshearError as exc:
+        rec.failure = (_wind_failure(exc, z), 0.0, z[:3])
+        rec.done = 1
+        return
+    velocity = loop_velocity(z, s0.vel_e)
+    while k < n:
+        m = min(BLOCK_STEPS, n - k)
+        lo = max(0, k - 2)
+        pos_hat = _predict(rec.Z[lo : k + 1, :3], m, dt, velocity)
+        times = t_off + (k + np.arange(m)[:, None] + _STAGE[None, :]) * dt
+        ok = False
+        for _ in range(MAX_PASSES):
+            try:
+                vel, grad = wind.evaluate(pos_hat, times)
+                rate = np.zeros_like(vel) if steady else wind.time_derivative(pos_hat, times)
+            except WindshearError:
+                break
+            zb, pos = kernel.rk4_block(
+                z, dt, m, np.ascontiguousarray(pos_hat), np.ascontiguousarray(vel),
+                np.ascontiguousarray(grad), np.ascontiguousarray(rate), *packed, fcs_vec,
+                gain, idx,
+            )  # fmt: skip
+            err = float(np.max(np.abs(pos - pos_hat)))
+            if not math.isfinite(err):
+                break
+            pos_hat = pos
+            if err < WIND_TOLERANCE:
+                ok = True
+                break
+        if not ok:
+            # the wind failed, the block diverged or did not settle: step by step
+            _run_reference(loop, z, k, n, dt, rec, bar, stop=min(k + m, n))
+            if rec.failure is not None:
+                return
+            z = rec.Z[min(k + m, n)].copy()
+            k = min(k + m, n)
+            continue
+        rec.sampling_error = max(rec.sampling_error, err)
+        # the wind at each step start, at the c.g. (stage 1, first-order corrected)
+        d0 = pos[:, 0] - pos_hat[:, 0]
+        rec.W[k : k + m] = vel[:, 0] + np.einsum("nij,nj->ni", grad[:, 0], d0)
+        rec.G[k : k + m] = grad[:, 0]
+        rec.R[k : k + m] = rate[:, 0]
+        rec.Z[k + 1 : k + m + 1] = zb[1:]
+        bad = _first_bad(zb[:-1], k, dt, approach)
+        if bad is not None:
+            j, problem = bad
+            rec.done = k + j + 1
+            rec.failure = (problem, (k + j) * dt, zb[j, :3])
+            return
+        rec.done = k + m
+        z = zb[-1].copy()
+        k += m
+        bar.update(m)
+    # the last sample
+    try:
+        s = _wind_sample(wind, z[:3], n * dt + t_off)
+    except WindshearError as exc:
+        rec.failure = (_wind_failure(exc, z), n * dt, z[:3])
+        rec.done = n + 1
+        return
+    rec.W[n], rec.G[n], rec.R[n] = s.vel_e, s.grad_e, s.rate_e
+    rec.done = n + 1
+    problem = _check(z, n * dt, approach)
+    if problem is not None:
+        rec.failure = (problem, n * dt, z[:3])
+
+
+def loop_velocity(z, wind_e) -> np.ndarray:
+    """(3,) inertial velocity of extended state ``z`` in the wind ``wind_e`` [m/s]."""
+    from lateral.rigid_body import earth_to_body
+
+    return earth_to_body(*z[9:12]).T @ z[3:6] + wind_e
+
+
+def _first_bad(zb, k, dt, approach):
+    """(index, message) of the first row of ``zb`` that fails :func:`_check`, or None."""
+    finite = np.all(np.isfinite(zb), axis=1)
+    V = np.linalg.norm(zb[:, 3:6], axis=1)
+    with np.errstate(invalid="ignore"):
+        alpha = np.arctan2(zb[:, 5], zb[:, 3])
+        beta = np.arcsin(np.clip(zb[:, 4] / V, -1.0, 1.0))
+        lo, hi = AIRSPEED_RANGE
+        good = (
+            finite
+            & (-zb[:, 2] >= 0.0)
+            & (V >= lo * approach.airspeed)
+            & (V <= hi * approach.airspeed)
+            & (alpha >= ALPHA_RANGE[0])
+            & (alpha <= ALPHA_RANGE[1])
+            & (np.abs(beta) <= BETA_LIMIT)
+            & (np.abs(zb[:, 10]) < math.radians(89.0))
+        )
+    if good.all():
+        return None
+    j = int(np.argmin(good))
+    return j, _check(zb[j], (k + j) * dt, approach)
+
+
+def _result(approach, loop, rec: _Record, m: int, dt, terms) -> SimulationResult:
+    Z = rec.Z[:m]
+    frac = np.empty((m, 4))
     frac[:, :3] = approach.limits.fraction(Z[:, 12:15])
     frac[:, 3] = Z[:, 15] / approach.limits.thrust_max
     return SimulationResult(
-        time=np.arange(n) * dt,
+        time=np.arange(m) * dt,
         state=Z,
-        commands=C,
-        wind_e=W,
-        grad_e=G,
-        rate_e=R,
+        commands=loop.commands_rows(Z),
+        wind_e=rec.W[:m],
+        grad_e=rec.G[:m],
+        rate_e=rec.R[:m],
         path_coordinates=approach.path.coordinates(Z[:, :3]),
         travel_fraction=frac,
         terms=terms,
         dt=float(dt),
         trim_residual=float(approach.trim.residual),
         controls=CONTROLS,
-        completed=failure is None,
+        completed=rec.failure is None,
+        wind_sampling_error=rec.sampling_error,
     )

@@ -96,6 +96,9 @@ class SimulationResult:
     dt : float [s]
     trim_residual : float
     controls : tuple of str
+    completed : bool, False when the run stopped early
+    wind_sampling_error : float [m], largest distance between a stage's c.g. and the point
+        its wind was sampled at (fast engine; 0 for the reference engine)
     """
 
     time: np.ndarray
@@ -111,6 +114,7 @@ class SimulationResult:
     trim_residual: float
     controls: tuple[str, ...]
     completed: bool = True
+    wind_sampling_error: float = 0.0
 
     def __post_init__(self):
         n = np.shape(self.time)[0]

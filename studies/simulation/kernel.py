@@ -1,0 +1,285 @@
+"""The lean closed-loop derivative and RK4 block of the simulation, compiled with numba.
+
+The same equations as :func:`lateral.rigid_body.state_derivative` (the reference; a test
+holds the two equal to round-off) and :meth:`studies.simulation.integrate.ClosedLoop.derivative`,
+written on flat float64 arrays so that numba compiles them (``pip install
+'windshear[fast]'``). Without numba the same functions run as plain Python, slower but
+identical.
+
+Wind at the stages
+------------------
+:func:`rk4_block` integrates ``n`` steps with the wind sampled beforehand at predicted
+stage positions ``x_hat`` (one batched call of the wind field for the whole block); at the
+actual stage position ``x`` it uses ``W(x) = W(x_hat) + G(x_hat) (x - x_hat)`` and
+``G(x_hat)``, ``dW/dt|_x(x_hat)``. The caller repeats the block with the returned stage
+positions as the next prediction until they move less than a tolerance, so the wind is
+that at the c.g. to ``|grad G| tol`` (gradient) and ``|grad grad W| tol^2`` (velocity).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # optional: the fast path
+    import numba
+
+    def _jit(f):
+        return numba.njit(cache=True, nogil=True)(f)
+
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - exercised where numba is absent
+    HAVE_NUMBA = False
+
+    def _jit(f):
+        return f
+
+
+@_jit
+def plant_derivative(x, u_in, vel, grad, rate, aero, shear_c, shear_d, controls, body):
+    """(12,) rigid-body state derivative (as ``lateral.rigid_body.state_derivative``).
+
+    ``aero`` (6, 8): columns base, d/dalpha, d/dbeta, d/dp_hat, d/dq_hat, d/dr_hat, row
+    length, shear mask (1: the row has shear increments); ``shear_c``, ``shear_d`` (6, 9);
+    ``controls`` (6, n); ``body`` (26,): mass, rho, g, S, b, cbar, alpha0, wind_inertia,
+    the inverse inertia and the inertia (row-major 3x3 each); see :func:`pack_body`.
+    """
+    out = np.empty(12)
+    phi, theta, psi = x[9], x[10], x[11]
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    T = np.empty((3, 3))
+    T[0, 0] = ct * cp
+    T[0, 1] = ct * sp
+    T[0, 2] = -st
+    T[1, 0] = sf * st * cp - cf * sp
+    T[1, 1] = sf * st * sp + cf * cp
+    T[1, 2] = sf * ct
+    T[2, 0] = cf * st * cp + sf * sp
+    T[2, 1] = cf * st * sp - sf * cp
+    T[2, 2] = cf * ct
+    u, v, w = x[3], x[4], x[5]
+    p, q, r = x[6], x[7], x[8]
+    V = math.sqrt(u * u + v * v + w * w)
+    alpha = math.atan2(w, u)
+    beta = math.asin(v / V)
+    mass, rho, g = body[0], body[1], body[2]
+    S, b, cbar, alpha0 = body[3], body[4], body[5], body[6]
+    qbar = 0.5 * rho * V * V
+    # body-axis gradient G_b = T G_e T^T
+    tg = T @ grad
+    G_b = tg @ T.T
+    p_hat = b * p / (2.0 * V)
+    q_hat = cbar * q / (2.0 * V)
+    r_hat = b * r / (2.0 * V)
+    n_ctl = controls.shape[1]
+    c = np.empty(6)
+    for i in range(6):
+        ci = (
+            aero[i, 0]
+            + aero[i, 1] * (alpha - alpha0)
+            + aero[i, 2] * beta
+            + aero[i, 3] * p_hat
+            + aero[i, 4] * q_hat
+            + aero[i, 5] * r_hat
+        )
+        for j in range(n_ctl):
+            ci += controls[i, j] * u_in[j]
+        if aero[i, 7] != 0.0:
+            inc = 0.0
+            for k in range(9):
+                inc += (alpha * shear_c[i, k] + shear_d[i, k]) * G_b[k // 3, k % 3]
+            ci += inc * aero[i, 6] / (2.0 * V)
+        c[i] = ci
+    qs = qbar * S
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    # F_s = qs (-C_D, C_Y, -C_L); F_b = R^T F_s with R about y by alpha
+    fx_s, fy_s, fz_s = -c[1] * qs, c[2] * qs, -c[0] * qs
+    fx_b = ca * fx_s - sa * fz_s
+    fy_b = fy_s
+    fz_b = sa * fx_s + ca * fz_s
+    l_b, m_b, n_b = qs * b * c[3], qs * cbar * c[4], qs * b * c[5]
+    # inertial velocity, earth axes
+    vi0 = T[0, 0] * u + T[1, 0] * v + T[2, 0] * w + vel[0]
+    vi1 = T[0, 1] * u + T[1, 1] * v + T[2, 1] * w + vel[1]
+    vi2 = T[0, 2] * u + T[1, 2] * v + T[2, 2] * w + vel[2]
+    out[0], out[1], out[2] = vi0, vi1, vi2
+    thrust = u_in[n_ctl]
+    du = fx_b / mass + T[0, 2] * g - (q * w - r * v) + thrust / mass
+    dv = fy_b / mass + T[1, 2] * g - (r * u - p * w)
+    dw = fz_b / mass + T[2, 2] * g - (p * v - q * u)
+    if body[7] != 0.0:
+        a0 = grad[0, 0] * vi0 + grad[0, 1] * vi1 + grad[0, 2] * vi2 + rate[0]
+        a1 = grad[1, 0] * vi0 + grad[1, 1] * vi1 + grad[1, 2] * vi2 + rate[1]
+        a2 = grad[2, 0] * vi0 + grad[2, 1] * vi1 + grad[2, 2] * vi2 + rate[2]
+        du -= T[0, 0] * a0 + T[0, 1] * a1 + T[0, 2] * a2
+        dv -= T[1, 0] * a0 + T[1, 1] * a1 + T[1, 2] * a2
+        dw -= T[2, 0] * a0 + T[2, 1] * a1 + T[2, 2] * a2
+    out[3], out[4], out[5] = du, dv, dw
+    # J omega_dot = M - omega x (J omega)
+    J = body[17:26]
+    j_inv = body[8:17]
+    h0 = J[0] * p + J[1] * q + J[2] * r
+    h1 = J[3] * p + J[4] * q + J[5] * r
+    h2 = J[6] * p + J[7] * q + J[8] * r
+    m0 = l_b - (q * h2 - r * h1)
+    m1 = m_b - (r * h0 - p * h2)
+    m2 = n_b - (p * h1 - q * h0)
+    out[6] = j_inv[0] * m0 + j_inv[1] * m1 + j_inv[2] * m2
+    out[7] = j_inv[3] * m0 + j_inv[4] * m1 + j_inv[5] * m2
+    out[8] = j_inv[6] * m0 + j_inv[7] * m1 + j_inv[8] * m2
+    tt = st / ct
+    out[9] = p + (q * sf + r * cf) * tt
+    out[10] = q * cf - r * sf
+    out[11] = (q * sf + r * cf) / ct
+    return out
+
+
+def pack_body(body) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Flat arrays of a :class:`lateral.rigid_body.RigidBody` for :func:`plant_derivative`:
+    ``aero`` (6, 8), ``shear_c``, ``shear_d`` (6, 9), ``controls`` (6, n), ``body`` (26,)."""
+    a = body.aero
+    aero = np.zeros((6, 8))
+    aero[:, 0] = a.base
+    aero[:, 1:3] = a.alpha_beta
+    aero[:, 3:6] = a.rates
+    aero[:, 6] = a.row_lengths
+    aero[list(body.shear_rows), 7] = 1.0
+    vec = np.zeros(26)
+    vec[:8] = (
+        body.mass,
+        body.rho,
+        body.g,
+        a.S,
+        a.b,
+        a.cbar,
+        a.alpha0,
+        1.0 if body.wind_inertia else 0.0,
+    )
+    vec[8:17] = np.asarray(body._inertia_inv).reshape(9)
+    vec[17:26] = np.asarray(body.inertia).reshape(9)
+    return (
+        aero,
+        np.ascontiguousarray(a.shear_C),
+        np.ascontiguousarray(a.shear_D),
+        np.ascontiguousarray(a.controls),
+        vec,
+    )
+
+
+@_jit
+def loop_derivative(z, vel, grad, rate, aero, shear_c, shear_d, controls, body, fcs, gain, idx):
+    """(18,) closed-loop derivative of the extended state (see
+    :meth:`studies.simulation.integrate.ClosedLoop.derivative`).
+
+    ``fcs`` (55+n_in,): see :func:`pack_fcs`; ``gain`` (4, 17); ``idx`` (3,) int, surface
+    columns of the inputs.
+    """
+    cmd = loop_commands(z, fcs, gain)
+    n_in = controls.shape[1] + 1
+    u_in = fcs[40 : 40 + n_in].copy()
+    for k in range(3):
+        u_in[idx[k]] = z[12 + k]
+    u_in[n_in - 1] = z[15]
+    out = np.empty(18)
+    out[:12] = plant_derivative(
+        z[:12], u_in, vel, grad, rate, aero, shear_c, shear_d, controls, body
+    )
+    tau_s, tau_t = fcs[35], fcs[36]
+    for k in range(3):
+        d = (cmd[k] - z[12 + k]) / tau_s
+        lim = fcs[32 + k]
+        out[12 + k] = min(max(d, -lim), lim)
+    out[15] = (cmd[3] - z[15]) / tau_t
+    e0, e1, e2 = z[0] - fcs[17], z[1] - fcs[18], z[2] - fcs[19]
+    out[16] = fcs[23] * e0 + fcs[24] * e1 + fcs[25] * e2
+    out[17] = fcs[26] * e0 + fcs[27] * e1 + fcs[28] * e2
+    return out
+
+
+@_jit
+def loop_commands(z, fcs, gain):
+    """(4,) FCS commands after the position limits."""
+    xi = np.empty(17)
+    for k in range(9):
+        xi[k] = z[3 + k] - fcs[k]
+    for k in range(4):
+        xi[9 + k] = z[12 + k] - fcs[9 + k]
+    e0, e1, e2 = z[0] - fcs[17], z[1] - fcs[18], z[2] - fcs[19]
+    xi[13] = fcs[23] * e0 + fcs[24] * e1 + fcs[25] * e2
+    xi[14] = fcs[26] * e0 + fcs[27] * e1 + fcs[28] * e2
+    xi[15] = z[16]
+    xi[16] = z[17]
+    cmd = np.empty(4)
+    for i in range(4):
+        s = fcs[9 + i]
+        for j in range(17):
+            s -= gain[i, j] * xi[j]
+        cmd[i] = s
+    for k in range(3):
+        cmd[k] = min(max(cmd[k], fcs[13 + k]), fcs[29 + k])
+    cmd[3] = min(max(cmd[3], 0.0), fcs[16])
+    return cmd
+
+
+def pack_fcs(loop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Flat arrays of a :class:`studies.simulation.integrate.ClosedLoop`: ``fcs`` vector,
+    gain (4, 17), surface index (3,).
+
+    Layout of ``fcs``: 0-8 trim motion states, 9-12 trim commands, 13-15 lower surface
+    limits, 16 largest thrust, 17-19 path origin, 20-28 path rows (3x3, row-major),
+    29-31 upper surface limits, 32-34 rate limits, 35 servo time constant, 36 thrust time
+    constant, 37-39 unused, 40- trim inputs (controls..., thrust).
+    """
+    f = loop.fcs
+    vec = np.zeros(40 + loop.inputs0.size)
+    vec[0:9] = f.x_trim
+    vec[9:13] = f.nu0
+    vec[13:16] = loop.lower
+    vec[16] = loop.t_max
+    vec[17:20] = loop.origin
+    vec[20:29] = np.asarray(loop.rows).reshape(9)
+    vec[29:32] = loop.upper
+    vec[32:35] = loop.rate
+    vec[35] = loop.tau_s
+    vec[36] = loop.tau_t
+    vec[40:] = loop.inputs0
+    return vec, np.ascontiguousarray(f.K, dtype=np.float64), np.array(loop.idx, dtype=np.int64)
+
+
+@_jit
+def rk4_block(z0, dt, n, pos_hat, vel, grad, rate, aero, shear_c, shear_d, controls, body, fcs,
+              gain, idx):  # fmt: skip
+    """Integrate ``n`` RK4 steps from ``z0`` with the stage winds sampled at ``pos_hat``
+    (n, 4, 3) (``vel`` (n, 4, 3), ``grad`` (n, 4, 3, 3), ``rate`` (n, 4, 3)).
+
+    Returns ``Z`` (n + 1, 18) and the stage positions used ``pos`` (n, 4, 3).
+    """
+    Z = np.empty((n + 1, 18))
+    pos = np.empty((n, 4, 3))
+    Z[0] = z0
+    z = z0.copy()
+    coef = (0.0, 0.5, 0.5, 1.0)
+    ks = np.empty((4, 18))
+    w = np.empty(3)
+    for k in range(n):
+        for s in range(4):
+            if s == 0:
+                zs = z
+            else:
+                zs = z + coef[s] * dt * ks[s - 1]
+            for i in range(3):
+                pos[k, s, i] = zs[i]
+            for i in range(3):
+                w[i] = vel[k, s, i]
+                for j in range(3):
+                    w[i] += grad[k, s, i, j] * (zs[j] - pos_hat[k, s, j])
+            ks[s] = loop_derivative(
+                zs, w, grad[k, s], rate[k, s], aero, shear_c, shear_d, controls, body, fcs,
+                gain, idx,
+            )  # fmt: skip
+        z = z + dt / 6.0 * (ks[0] + 2.0 * ks[1] + 2.0 * ks[2] + ks[3])
+        Z[k + 1] = z
+    return Z, pos
