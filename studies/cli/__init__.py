@@ -66,6 +66,11 @@ COMMANDS: tuple[Command, ...] = (
         "many encounters over a designed set of cases, on Dask, results in a Zarr store",
     ),
     Command(
+        "simulate",
+        "studies.cli.simulate",
+        "fly the approach through a wind field, closed loop, with each term set",
+    ),
+    Command(
         "export",
         "studies.cli.export",
         "the wind-shear terms for a flight simulator (a JSBSim system file)",

@@ -1,0 +1,283 @@
+"""`windshear simulate`: fly the approach through a wind field, closed loop, per term set.
+
+Runs :func:`studies.simulation.study.run_simulation` (the consistent airplane trimmed on
+the 3 deg, 140 kt glide path, an LQR autopilot, fixed-step RK4) for each term set and
+prints the peak figures side by side with their differences from the run without
+gradient terms; ``--json`` prints the machine-readable summary; ``--out DIR`` writes the
+figures (PNG) and one CSV of time histories per term set. A run that stops early (the
+ground, the coefficients' alpha or sideslip range, a divergence) keeps what it computed:
+it is printed and written like the others, then the command exits 2 with one line.
+``--simulator jsbsim`` flies JSBSim's 737 instead (:mod:`studies.jsbsim`); ``--optimal``
+adds the optimal-control answer of :mod:`studies.ocp` when that module is installed.
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib
+import importlib.util
+import io
+import math
+import sys
+from pathlib import Path
+
+from aero.errors import StudyError
+
+SIMULATORS = ("own", "jsbsim")
+
+
+def register(subparsers) -> None:
+    """Add the ``simulate`` sub-command to the `windshear` parser."""
+    from lateral.rigid_body import TERM_SETS
+
+    p = subparsers.add_parser(
+        "simulate",
+        help="fly the approach through a wind field, closed loop, with each term set",
+        description=(
+            "Fly the consistent airplane, trimmed on the 3 deg, 140 kt glide path, through a "
+            "wind field with an LQR autopilot (glide path and localizer), the 6-DOF "
+            "equations with the exact air-relative velocity and the shear coefficients at "
+            "the c.g.; compare the term sets."
+        ),
+    )
+    p.add_argument("--preset", default=None, help="wind preset (default: vicroy)")
+    p.add_argument(
+        "--wind",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="a gridded wind field (FILE.nc, FILE.zarr or FILE.npz); needs --crossing-height",
+    )
+    p.add_argument(
+        "--crossing-height",
+        type=float,
+        default=None,
+        metavar="M",
+        help="height of the glide path over the origin [m] (default: the preset's)",
+    )
+    p.add_argument(
+        "--aircraft",
+        default="twin-jet-landing",
+        help="lattice configuration with flaps, elevator, aileron and rudder "
+        "(default: twin-jet-landing)",
+    )
+    p.add_argument(
+        "--lateral-offset",
+        type=float,
+        default=0.0,
+        metavar="M",
+        help="track offset from the centre [m], positive with the centre to the left",
+    )
+    p.add_argument(
+        "--terms",
+        nargs="+",
+        choices=TERM_SETS,
+        default=None,
+        metavar="SET",
+        help=f"term sets to fly ({', '.join(TERM_SETS)}; default: all four)",
+    )
+    p.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        metavar="S",
+        help="flight time [s] (default: the preset's window at the start's ground speed)",
+    )
+    p.add_argument(
+        "--dt", type=float, default=0.01, metavar="S", help="RK4 step [s] (default 0.01)"
+    )
+    p.add_argument(
+        "--simulator",
+        choices=SIMULATORS,
+        default="own",
+        help="own (default) or jsbsim (JSBSim's 737, needs the jsbsim extra)",
+    )
+    p.add_argument(
+        "--optimal",
+        action="store_true",
+        help="also solve the optimal-control problem of the control authority (studies.ocp)",
+    )
+    p.add_argument(
+        "--no-progress", action="store_true", help="no progress bar (default: on a terminal)"
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="write figures (PNG) and simulation_<terms>.csv into DIR",
+    )
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run)
+
+
+def _format(summary: dict) -> str:
+    runs = summary["runs"]
+    tr = summary["trim"]
+    lines = [
+        f"simulate: preset {summary['preset']}, aircraft {summary['aircraft']}, simulator "
+        f"{summary['simulator']}, dt {summary['dt_s']:g} s",
+        f"trim: {tr['airspeed_kt']:.1f} kt on {tr['glide_path_deg']:.1f} deg, alpha "
+        f"{tr['alpha_deg']:.2f} deg, elevator {tr['elevator_deg']:.2f} deg, thrust "
+        f"{tr['thrust_N'] / 1e3:.1f} kN, crab {tr['crab_deg']:.2f} deg, residual "
+        f"{tr['residual']:.1e}",
+        f"{'terms':34s}" + "".join(f"{r['terms']:>11s}" for r in runs),
+    ]
+    rows = (
+        ("peak bank [deg]", "peak_bank_deg", "{:11.3f}"),
+        ("peak sideslip [deg]", "peak_sideslip_deg", "{:11.3f}"),
+        ("peak glide-path deviation [m]", "peak_glide_path_deviation_m", "{:11.2f}"),
+        ("peak cross-track deviation [m]", "peak_cross_track_deviation_m", "{:11.2f}"),
+        ("min airspeed [kt]", "min_airspeed_kt", "{:11.2f}"),
+    )
+    for label, key, fmt in rows:
+        lines.append(f"{label:34s}" + "".join(fmt.format(r[key]) for r in runs))
+    for c in runs[0]["peak_control_fraction"]:
+        lines.append(
+            f"{'peak ' + c + ' fraction [-]':34s}"
+            + "".join(f"{r['peak_control_fraction'][c]:11.4f}" for r in runs)
+        )
+    lines.append(f"{'flown [s]':34s}" + "".join(f"{r['duration_s']:11.2f}" for r in runs))
+    diffs = summary.get("differences_from_none") or []
+    if diffs:
+        lines.append("gradient terms minus none (what they change for the autopilot):")
+        for d in diffs:
+            ctl = ", ".join(f"{c} {v:+.4f}" for c, v in d["peak_control_fraction"].items())
+            lines.append(
+                f"  {d['terms']:6s} bank {d['peak_bank_deg']:+.3f} deg, sideslip "
+                f"{d['peak_sideslip_deg']:+.3f} deg, glide path "
+                f"{d['peak_glide_path_deviation_m']:+.2f} m, min airspeed "
+                f"{d['min_airspeed_kt']:+.2f} kt; fractions {ctl}"
+            )
+    for r in runs:
+        if r.get("error"):
+            lines.append(f"stopped: {r['error']}")
+    lines += [f"note: {n}" for n in summary.get("notes", [])]
+    if "ocp" in summary:
+        lines.append(f"ocp: {summary['ocp']}")
+    return "\n".join(lines)
+
+
+def _format_jsbsim(summary: dict) -> str:
+    runs = summary["runs"]
+    lines = [f"simulate: preset {summary['preset']}, {summary['aircraft']} (JSBSim)"]
+    for r in runs:
+        ctl = ", ".join(f"{c} {v:.3f}" for c, v in r["peak_control_fraction"].items())
+        lines.append(
+            f"  {r['terms']:5s} bank {r['peak_bank_deg']:.3f} deg, sideslip "
+            f"{r['peak_sideslip_deg']:.3f} deg, glide path {r['peak_glide_path_deviation_m']:.2f}"
+            f" m, min airspeed {r['min_airspeed_kt']:.2f} kt; fractions {ctl}"
+        )
+    return "\n".join(lines + [f"note: {n}" for n in summary["notes"]])
+
+
+def out_files(terms) -> tuple[str, ...]:
+    """The files ``--out`` writes for the term sets ``terms``."""
+    from studies.report.figures.simulation import FIGURES
+
+    return tuple(name for name, _ in FIGURES) + tuple(f"simulation_{t}.csv" for t in terms)
+
+
+def _csv(result) -> str:
+    columns, rows = result.table()
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(columns)
+    for row in rows:
+        w.writerow(["" if not math.isfinite(v) else repr(float(v)) for v in row])
+    return buf.getvalue()
+
+
+def write_outputs(study, folder) -> list[Path]:
+    """Write the figures and the CSVs of ``study`` into the prepared ``folder``."""
+    from studies.report.figures.render import png_bytes
+    from studies.report.figures.simulation import FIGURES
+
+    contents = {name: png_bytes(make(study)) for name, make in FIGURES}
+    for t, res in zip(study.terms, study.results, strict=True):
+        contents[f"simulation_{t}.csv"] = _csv(res)
+    return folder.write(contents)
+
+
+def _optimal(study, args) -> dict:
+    if importlib.util.find_spec("studies.ocp") is None:
+        raise StudyError(
+            "--optimal needs studies.ocp (the optimal-control engine), which this "
+            "installation does not have"
+        )
+    ocp = importlib.import_module("studies.ocp")
+    hook = getattr(ocp, "optimal_section", None)
+    if hook is None:
+        raise StudyError(
+            "--optimal: studies.ocp has no optimal_section(study, args); the optimal-control "
+            "answer is not wired to `windshear simulate` in this version"
+        )
+    return hook(study, args)
+
+
+def _run_jsbsim(args, terms):
+    if importlib.util.find_spec("studies.jsbsim") is None:
+        raise StudyError("--simulator jsbsim needs studies.jsbsim, which is missing")
+    from studies.simulation.jsbsim_runs import run_jsbsim
+
+    return run_jsbsim(args, terms)
+
+
+def run(args) -> int:
+    """Entry point of ``windshear simulate``."""
+    from lateral.rigid_body import TERM_SETS
+    from studies.cli.jsonout import dumps
+
+    if args.wind is not None and args.preset is not None:
+        raise StudyError("--wind and --preset exclude each other: give one wind field")
+    if not (math.isfinite(args.dt) and args.dt > 0.0):
+        raise StudyError(f"--dt must be > 0 s, got {args.dt} s")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise StudyError(f"--duration must be > 0 s, got {args.duration} s")
+    terms = tuple(dict.fromkeys(args.terms)) if args.terms else TERM_SETS
+    progress = not args.no_progress and sys.stderr.isatty()
+    if args.simulator == "jsbsim":
+        if args.optimal or args.out is not None:
+            raise StudyError("--simulator jsbsim takes neither --optimal nor --out")
+        terms = terms if args.terms else ("none", "full")
+        summary, error = _run_jsbsim(args, terms)
+        print(dumps(summary) if args.json else _format_jsbsim(summary))
+        if error:
+            raise StudyError(error)
+        return 0
+    folder = None
+    if args.out is not None:
+        from studies.report.folder import OutputFolder
+
+        # checked before anything runs: a bad --out costs nothing and writes nothing
+        folder = OutputFolder.prepare(args.out, "simulate", names=out_files(terms))
+    wind, name = None, None
+    if args.wind is not None:
+        from aero.wind import read_wind_file
+
+        if args.crossing_height is None:
+            raise StudyError(f"--wind {args.wind} needs --crossing-height M")
+        wind, name = read_wind_file(args.wind), str(args.wind)
+    from studies.simulation.study import run_simulation
+
+    study = run_simulation(
+        preset=args.preset,
+        wind=wind,
+        name=name,
+        crossing_height=args.crossing_height,
+        aircraft=args.aircraft,
+        lateral_offset=args.lateral_offset,
+        terms=terms,
+        duration=args.duration,
+        dt=args.dt,
+        progress=progress,
+    )
+    summary = study.summary()
+    if folder is not None:
+        summary["files"] = [str(p) for p in write_outputs(study, folder)]
+    if args.optimal and not study.failed:
+        summary["ocp"] = _optimal(study, args)
+    print(dumps(summary) if args.json else _format(summary))
+    if study.failed:
+        raise StudyError(study.first_error())
+    return 0

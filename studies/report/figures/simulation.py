@@ -1,0 +1,99 @@
+"""Figures of the closed-loop simulation (``windshear simulate``), one line per term set.
+
+Every function takes a :class:`studies.simulation.SimulationStudy` and returns a
+:class:`matplotlib.figure.Figure` built without pyplot (nothing shown or printed). Time is
+the simulation's, from the window start.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from aero.errors import StudyError
+from aero.hazard import F_FACTOR_ALERT
+from aero.units import KT
+
+_STYLES = {"none": "-", "paper": "--", "aero": "-.", "full": ":"}
+
+
+def _check(study):
+    from studies.simulation.study import SimulationStudy
+
+    if not isinstance(study, SimulationStudy):
+        raise StudyError(f"study must be a SimulationStudy, got {type(study).__name__}")
+
+
+def _lines(ax, study, values):
+    for terms, res in zip(study.terms, study.results, strict=True):
+        ax.plot(res.time, values(res), _STYLES.get(terms, "-"), label=terms, lw=1.2)
+    ax.grid(True, alpha=0.3)
+
+
+def figure_path(study) -> Figure:
+    """Height above the glide path and distance right of the track against time."""
+    _check(study)
+    fig = Figure(figsize=(8.0, 5.5), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    _lines(ax1, study, lambda r: r.path_coordinates[:, 2])
+    ax1.set_ylabel("above glide path [m]")
+    ax1.legend(title="terms", fontsize=8)
+    _lines(ax2, study, lambda r: r.path_coordinates[:, 1])
+    ax2.set_ylabel("right of track [m]")
+    ax2.set_xlabel("time [s]")
+    fig.suptitle(f"path deviation, preset {study.approach.preset}")
+    return fig
+
+
+def figure_air_data(study) -> Figure:
+    """Airspeed, bank, sideslip and the F-factor at the c.g. against time."""
+    _check(study)
+    fig = Figure(figsize=(8.0, 8.0), layout="constrained")
+    axes = fig.subplots(4, 1, sharex=True)
+    _lines(axes[0], study, lambda r: r.airspeed / KT)
+    axes[0].set_ylabel("airspeed [kt]")
+    axes[0].legend(title="terms", fontsize=8)
+    _lines(axes[1], study, lambda r: np.degrees(r.state[:, 9]))
+    axes[1].set_ylabel("bank [deg]")
+    _lines(axes[2], study, lambda r: np.degrees(r.beta))
+    axes[2].set_ylabel("sideslip [deg]")
+    _lines(axes[3], study, lambda r: r.f_factor)
+    axes[3].axhline(F_FACTOR_ALERT, color="k", lw=0.8, ls=":")
+    axes[3].set_ylabel("F-factor [-]")
+    axes[3].set_xlabel("time [s]")
+    fig.suptitle("air data along the flown path")
+    return fig
+
+
+def figure_controls(study) -> Figure:
+    """Each control as a signed fraction of its travel (throttle: of the largest thrust)."""
+    _check(study)
+    from studies.simulation.approach import CONTROLS
+
+    fig = Figure(figsize=(8.0, 8.0), layout="constrained")
+    axes = fig.subplots(len(CONTROLS), 1, sharex=True)
+    for j, (ax, name) in enumerate(zip(axes, CONTROLS, strict=True)):
+        _lines(ax, study, lambda r, j=j: r.travel_fraction[:, j])
+        ax.set_ylabel(f"{name} [-]")
+        lo = 0.0 if name == "throttle" else -1.0
+        ax.set_ylim(lo - 0.05, 1.05)
+        for y in (lo, 1.0):
+            ax.axhline(y, color="k", lw=0.6)
+    axes[0].legend(title="terms", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    lim = study.approach.limits
+    fig.suptitle(
+        "controls, fraction of travel (rate limits "
+        + ", ".join(f"{math.degrees(r):g}" for r in lim.rate)
+        + " deg/s)"
+    )
+    return fig
+
+
+FIGURES = (
+    ("simulation_path.png", figure_path),
+    ("simulation_air_data.png", figure_air_data),
+    ("simulation_controls.png", figure_controls),
+)

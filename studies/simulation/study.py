@@ -1,0 +1,203 @@
+"""One encounter flown with several term sets: the comparison ``windshear simulate`` prints.
+
+:func:`run_simulation` sets up the approach once, designs one flight-control system (the
+same gains for every term set, so the differences between the runs come from the
+airplane's aerodynamics, not from the controller) and flies each term set.
+:class:`SimulationStudy` holds the runs, their peak figures and the differences from the
+run without gradient terms: the answer to "do the gradient terms change what the
+autopilot must do?".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from aero.errors import StudyError
+from aero.units import KT
+from lateral.rigid_body import TERM_SETS, check_terms
+from studies.simulation.approach import (
+    ALPHA_RANGE,
+    BETA_LIMIT,
+    CONTROLS,
+    SERVO_TIME_CONSTANT,
+    THRUST_TIME_CONSTANT,
+    Approach,
+    setup_approach,
+)
+from studies.simulation.fcs import FlightControl, design_fcs
+from studies.simulation.integrate import DEFAULT_DT, simulate
+from studies.simulation.result import SimulationError, SimulationResult
+
+#: What the simulation's term sets mean (the wind's rate along the path is always on).
+TERMS_NOTE = (
+    "the wind's rate along the path (-T dW/dt, the inertial wind effect) is part of every "
+    "run, whatever the term set; the term sets differ only in the shear aerodynamic "
+    "increments (none: none; paper: rolling moment only; aero and full: all six "
+    "coefficients), so in a simulation 'aero' and 'full' are the same run"
+)
+
+#: Peak figures compared between term sets (attribute of RunSummary, JSON name, scale).
+_COMPARED = (
+    ("peak_bank", "peak_bank_deg", 180.0 / math.pi),
+    ("peak_sideslip", "peak_sideslip_deg", 180.0 / math.pi),
+    ("peak_glide_path_deviation", "peak_glide_path_deviation_m", 1.0),
+    ("peak_cross_track", "peak_cross_track_deviation_m", 1.0),
+    ("min_airspeed", "min_airspeed_kt", 1.0 / KT),
+)
+
+
+@dataclass(frozen=True)
+class SimulationStudy:
+    """The runs of one encounter, one per term set.
+
+    Attributes
+    ----------
+    approach : Approach
+    fcs : FlightControl
+    terms : tuple of str
+    results : tuple of SimulationResult (complete or up to where the run stopped)
+    errors : tuple of (str or None), the message of a run that stopped early
+    dt : float [s]
+    """
+
+    approach: Approach
+    fcs: FlightControl
+    terms: tuple[str, ...]
+    results: tuple[SimulationResult, ...]
+    errors: tuple[str | None, ...]
+    dt: float
+
+    @property
+    def failed(self) -> bool:
+        return any(e is not None for e in self.errors)
+
+    def first_error(self) -> str | None:
+        return next((e for e in self.errors if e is not None), None)
+
+    def differences(self) -> list[dict]:
+        """Each term set's peak figures minus those of ``none`` (JSON-ready; empty when
+        ``none`` was not flown)."""
+        if "none" not in self.terms:
+            return []
+        base = self.results[self.terms.index("none")].summary()
+        out = []
+        for terms, res in zip(self.terms, self.results, strict=True):
+            if terms == "none":
+                continue
+            s = res.summary()
+            entry = {"terms": terms}
+            for attr, key, scale in _COMPARED:
+                entry[key] = (getattr(s, attr) - getattr(base, attr)) * scale
+            entry["peak_control_fraction"] = {
+                c: a - b
+                for c, a, b in zip(
+                    CONTROLS, s.peak_control_fraction, base.peak_control_fraction, strict=True
+                )
+            }
+            out.append(entry)
+        return out
+
+    def summary(self) -> dict:
+        """The JSON document of ``windshear simulate --json``."""
+        ap = self.approach
+        tr = ap.trim
+        k = ap.body.aero.control_names.index("elevator")
+        return {
+            "simulator": "own",
+            "preset": ap.preset,
+            "aircraft": ap.aircraft,
+            "lateral_offset_m": float(
+                ap.path.origin_e[1] * math.cos(ap.path.chi)
+                - ap.path.origin_e[0] * math.sin(ap.path.chi)
+            ),
+            "dt_s": self.dt,
+            "trim": {
+                "airspeed_kt": ap.airspeed / KT,
+                "glide_path_deg": math.degrees(ap.path.gamma),
+                "alpha_deg": math.degrees(tr.x[10] - tr.gamma),
+                "elevator_deg": math.degrees(tr.inputs[k]),
+                "thrust_N": float(tr.inputs[-1]),
+                "crab_deg": math.degrees(ap.x0[11] - ap.path.chi),
+                "residual": tr.residual,
+            },
+            "fcs": {
+                "design": "LQR (python-control) on the linearised rigid body at trim with "
+                "servos, engine lag, path deviations and their integrals",
+                "slowest_pole_per_s": float(max(p.real for p in self.fcs.closed_loop_poles)),
+                "fastest_pole_per_s": float(min(p.real for p in self.fcs.closed_loop_poles)),
+                "servo_time_constant_s": SERVO_TIME_CONSTANT,
+                "thrust_time_constant_s": THRUST_TIME_CONSTANT,
+                "rate_limits_deg_per_s": [math.degrees(r) for r in ap.limits.rate],
+                "travel_deg": {
+                    name: [math.degrees(lo), math.degrees(hi)]
+                    for name, lo, hi in zip(
+                        CONTROLS[:3], ap.limits.lower, ap.limits.upper, strict=True
+                    )
+                },
+                "thrust_max_N": ap.limits.thrust_max,
+            },
+            "validity": {
+                "alpha_range_deg": [math.degrees(a) for a in ALPHA_RANGE],
+                "sideslip_limit_deg": math.degrees(BETA_LIMIT),
+            },
+            "runs": [
+                r.summary().as_dict() | {"error": e, "wind_sampling_error_m": r.wind_sampling_error}
+                for r, e in zip(self.results, self.errors, strict=True)
+            ],
+            "differences_from_none": self.differences(),
+            "notes": [TERMS_NOTE],
+        }
+
+
+def run_simulation(
+    *,
+    preset: str | None = None,
+    wind=None,
+    crossing_height: float | None = None,
+    aircraft: str = "twin-jet-landing",
+    lateral_offset: float = 0.0,
+    terms: tuple[str, ...] = TERM_SETS,
+    duration: float | None = None,
+    dt: float = DEFAULT_DT,
+    progress: bool = False,
+    name: str | None = None,
+) -> SimulationStudy:
+    """Fly one encounter with each term set of ``terms`` (see the module docstring).
+
+    A run that stops early (:class:`SimulationError`) keeps its histories and its message;
+    the others still run.
+    """
+    terms = tuple(terms)
+    if not terms:
+        raise StudyError("give at least one term set")
+    for t in terms:
+        check_terms(t)
+    if len(set(terms)) != len(terms):
+        raise StudyError(f"term sets repeat: {', '.join(terms)}")
+    approach = setup_approach(
+        wind=wind,
+        preset=preset,
+        crossing_height=crossing_height,
+        aircraft=aircraft,
+        lateral_offset=lateral_offset,
+        name=name,
+    )
+    fcs = design_fcs(approach)
+    results, errors = [], []
+    for t in terms:
+        try:
+            res = simulate(approach, terms=t, duration=duration, dt=dt, fcs=fcs, progress=progress)
+            err = None
+        except SimulationError as exc:
+            res, err = exc.result, str(exc)
+        results.append(res)
+        errors.append(err)
+    return SimulationStudy(
+        approach=approach,
+        fcs=fcs,
+        terms=terms,
+        results=tuple(results),
+        errors=tuple(errors),
+        dt=float(dt),
+    )
