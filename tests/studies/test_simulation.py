@@ -1,0 +1,304 @@
+"""The closed-loop simulation (studies.simulation) against things outside it: the trim
+equations, the analytic linearisation and python-control's linear responses, the exact
+kinematics of a uniform wind, the reference equations, and step halving."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import control
+import numpy as np
+import pytest
+
+from aero.fields import UniformWind
+from aero.microburst import Vicroy
+from lateral.linearise import state_space
+from lateral.rigid_body import TERM_SETS, WindSample, earth_to_body, state_derivative
+from studies.simulation import (
+    SimulationError,
+    design_fcs,
+    initial_state,
+    kernel,
+    setup_approach,
+    simulate,
+)
+from studies.simulation.convergence import format_convergence, step_halving
+from studies.simulation.fcs import FlightControl
+
+HEIGHT = 512.0
+
+
+@pytest.fixture(scope="module")
+def calm():
+    """The approach in calm air (a uniform zero wind)."""
+    return setup_approach(wind=UniformWind([0.0, 0.0, 0.0]), crossing_height=HEIGHT)
+
+
+@pytest.fixture(scope="module")
+def fcs(calm):
+    return design_fcs(calm)
+
+
+def open_loop(fcs: FlightControl) -> FlightControl:
+    """The same trim commands with zero gains: the bare airplane, surfaces held at trim."""
+    return dataclasses.replace(fcs, K=np.zeros_like(fcs.K))
+
+
+def test_trim_residual_below_1e9(calm):
+    # the trim's own residual and, independently, the full state derivative at x0
+    assert calm.trim.residual < 1e-9
+    f = state_derivative(calm.body, calm.x0, calm.inputs0)
+    assert np.abs(f[3:9]).max() < 1e-9  # accelerations and angular accelerations
+    # the inertial velocity lies along the 3 deg glide path at 140 kt
+    v = f[:3]
+    assert math.degrees(math.atan2(v[2], math.hypot(v[0], v[1]))) == pytest.approx(3.0, abs=1e-12)
+    assert np.linalg.norm(v) == pytest.approx(140.0 * 1852.0 / 3600.0, rel=1e-12)
+
+
+def test_crab_puts_the_ground_track_on_the_path():
+    wind = UniformWind([0.0, 10.0, 0.0])  # 10 m/s from the west
+    ap = setup_approach(wind=wind, crossing_height=HEIGHT)
+    T = earth_to_body(*ap.x0[9:12])
+    v_i = T.T @ ap.x0[3:6] + wind.vel_e
+    d = ap.path.direction_e
+    # cross product of the ground velocity with the path direction: zero to round-off
+    assert np.linalg.norm(np.cross(v_i, d)) < 1e-12 * np.linalg.norm(v_i)
+    assert np.linalg.norm(ap.x0[3:6]) == pytest.approx(ap.airspeed, rel=1e-14)
+    assert ap.trim.residual < 1e-9
+
+
+def _random_cases(rng, n=20):
+    for _ in range(n):
+        x = np.zeros(12)
+        x[:3] = rng.normal(0.0, 100.0, 3)
+        x[3:6] = (70.0 + rng.normal(0.0, 3.0), rng.normal(0.0, 3.0), rng.normal(0.0, 5.0))
+        x[6:9] = rng.normal(0.0, 0.1, 3)
+        x[9:12] = rng.normal(0.0, 0.3, 3)
+        sample = WindSample(
+            vel_e=rng.normal(0.0, 5.0, 3),
+            grad_e=rng.normal(0.0, 0.05, (3, 3)),
+            rate_e=rng.normal(0.0, 0.5, 3),
+        )
+        yield x, sample
+
+
+@pytest.mark.parametrize("terms", TERM_SETS)
+@pytest.mark.parametrize("wind_inertia", [False, True])
+def test_kernel_equals_state_derivative(calm, terms, wind_inertia):
+    body = dataclasses.replace(calm.body_for(terms), wind_inertia=wind_inertia)
+    packed = kernel.pack_body(body)
+    rng = np.random.default_rng(7)
+    for x, s in _random_cases(rng):
+        u = np.array(calm.inputs0) + rng.normal(0.0, 0.02, calm.inputs0.size)
+        ref = state_derivative(body, x, u, s)
+        fast = kernel.plant_derivative(x, u, s.vel_e, s.grad_e, s.rate_e, *packed)
+        # round-off: the two sum the same terms in a different order (relative 1e-13 of
+        # the largest term, scaled by the row's magnitude + 1)
+        np.testing.assert_allclose(fast, ref, rtol=1e-12, atol=1e-12 * (np.abs(ref).max() + 1))
+
+
+@pytest.mark.parametrize("terms", TERM_SETS)
+def test_numerical_linearisation_of_the_simulator_equals_state_space(calm, terms):
+    """Central differences of the simulator's compiled plant at trim, in a frozen wind with
+    a gradient, against lateral.linearise.state_space (analytic chain rule)."""
+    body = calm.body_for(terms)
+    packed = kernel.pack_body(body)
+    wind = WindSample(
+        vel_e=[2.0, -1.0, 0.5],
+        grad_e=[[0.01, 0.02, -0.03], [-0.02, 0.005, 0.01], [0.04, -0.01, -0.015]],
+        rate_e=[0.1, -0.05, 0.02],
+    )
+    x0, u0 = np.array(calm.x0), np.array(calm.inputs0)
+    sys = state_space(body, x0, u0, wind)
+
+    def f(x, u):
+        return kernel.plant_derivative(x, u, wind.vel_e, wind.grad_e, wind.rate_e, *packed)[3:]
+
+    A = np.empty((9, 9))
+    for j in range(9):
+        h = 1e-5 * (72.0 if j < 3 else 1.0)
+        xp, xm = x0.copy(), x0.copy()
+        xp[3 + j] += h
+        xm[3 + j] -= h
+        A[:, j] = (f(xp, u0) - f(xm, u0)) / (2 * h)
+    B = np.empty((9, u0.size))
+    for j in range(u0.size):
+        h = 1e-5 * (body.mass * body.g if j == u0.size - 1 else 1.0)
+        up, um = u0.copy(), u0.copy()
+        up[j] += h
+        um[j] -= h
+        B[:, j] = (f(x0, up) - f(x0, um)) / (2 * h)
+    # central differences: truncation ~h^2 |f'''| and round-off ~1e-16 |f| / h; 1e-7 of the
+    # largest entry of each matrix covers both
+    np.testing.assert_allclose(A, sys.A, rtol=0, atol=1e-7 * np.abs(sys.A).max())
+    np.testing.assert_allclose(B, sys.B, rtol=0, atol=1e-7 * np.abs(sys.B).max())
+
+
+def test_small_disturbance_follows_the_linear_response(calm, fcs):
+    """The bare airplane (gains zero, surfaces and thrust held) disturbed from trim in calm
+    air: the nonlinear RK4 run against control.initial_response of state_space; the
+    difference is the nonlinear remainder, quadratic in the disturbance."""
+    eps = np.zeros(9)
+    eps[1], eps[3], eps[4], eps[6] = 0.005, 2e-4, 1e-4, 5e-4  # v, p, q, phi
+    sys = state_space(calm.body, calm.x0, calm.inputs0)
+
+    def remainder(scale):
+        z0 = initial_state(calm, fcs)
+        z0[3:12] += scale * eps
+        run = simulate(calm, terms="full", duration=10.0, dt=0.01, fcs=open_loop(fcs), z0=z0)
+        lin = np.asarray(control.initial_response(sys, T=run.time, X0=scale * eps).states).T
+        dev = run.state[:, 3:12] - calm.x0[3:12]
+        return np.abs(dev - lin).max(axis=0), np.abs(lin).max(axis=0)
+
+    err, size = remainder(1.0)
+    # the remainder is second order: relative to the linear response ~ eps / (state scale)
+    # times the coupling, 5e-4 for most states, 5e-3 for u (its linear response is weak)
+    assert np.all(err <= 1e-2 * size), (err / size).round(5)
+    err_half, _ = remainder(0.5)
+    # halving the disturbance quarters the remainder (RK4 error 1e-12, far below it)
+    np.testing.assert_allclose(err_half / err, 0.25, atol=0.02)
+
+
+def test_closed_loop_follows_the_linear_closed_loop(calm, fcs):
+    """With the LQR on: the nonlinear closed loop after a small disturbance against the
+    linear closed loop A - B K of the design plant (python-control's initial_response); the
+    remainder is quadratic in the disturbance."""
+    xi0 = np.zeros(17)
+    xi0[1], xi0[6], xi0[14] = 0.005, 4e-4, 0.03  # v, phi, height above the path
+    cl = control.ss(fcs.A - fcs.B @ fcs.K, np.zeros((17, 1)), np.eye(17), np.zeros((17, 1)))
+
+    def remainder(scale):
+        z0 = initial_state(calm, fcs)
+        z0[3:12] += scale * xi0[:9]
+        z0[2] -= scale * xi0[14]
+        run = simulate(calm, terms="full", duration=20.0, fcs=fcs, z0=z0)
+        lin = np.asarray(control.initial_response(cl, T=run.time, X0=scale * xi0).states).T
+        dev = np.column_stack([run.state[:, 3:12] - fcs.x_trim, run.path_coordinates[:, 2]])
+        ref = lin[:, list(range(9)) + [14]]
+        return np.abs(dev - ref).max(axis=0), np.abs(ref).max(axis=0)
+
+    err, size = remainder(1.0)
+    # second-order remainder: ~1e-3 of the response (measured 7e-4 for u, the weakest)
+    assert np.all(err <= 1e-2 * size), (err / size).round(5)
+    err_half, _ = remainder(0.5)
+    np.testing.assert_allclose(err_half / err, 0.25, atol=0.02)  # quadratic in xi0
+
+
+def test_uniform_wind_drifts_the_track_and_leaves_the_air_motion(calm, fcs):
+    """In a uniform wind the air-relative motion is that of calm air and the position is
+    the calm-air position plus W t (the bare airplane, disturbed so that it moves)."""
+    z0 = initial_state(calm, fcs)
+    z0[4] += 1.0
+    z0[9] += 0.05
+    ol = open_loop(fcs)
+    still = simulate(calm, duration=15.0, fcs=ol, z0=z0)
+    W = np.array([6.0, -9.0, 1.5])
+    windy = simulate(dataclasses.replace(calm, wind=UniformWind(W)), duration=15.0, fcs=ol, z0=z0)
+    # air-relative states, surfaces and thrust (not the path integrals, which see the
+    # drift): the same arithmetic apart from the wind addition (round-off)
+    np.testing.assert_allclose(windy.state[:, 3:16], still.state[:, 3:16], rtol=0, atol=1e-9)
+    drift = windy.state[:, :3] - still.state[:, :3]
+    # positions ~1e3 m: round-off 1e-12 relative per step over 1500 steps
+    np.testing.assert_allclose(drift, windy.time[:, None] * W, rtol=0, atol=1e-8)
+
+
+def test_zero_gradient_shear_terms_contribute_exactly_zero(calm, fcs):
+    """In a uniform wind every term set is the same run, bit for bit."""
+    ap = dataclasses.replace(calm, wind=UniformWind([3.0, 4.0, -1.0]))
+    z0 = initial_state(ap, fcs)
+    z0[4] += 1.0
+    runs = [simulate(ap, terms=t, duration=5.0, fcs=fcs, z0=z0) for t in TERM_SETS]
+    for r in runs[1:]:
+        assert np.array_equal(r.state, runs[0].state)
+
+
+def test_fast_engine_equals_reference_engine():
+    """Batched wind sampling (fast) against the wind at every stage (reference), in a
+    translating (time-dependent) cell with a crosswind."""
+    ap = setup_approach(preset="translating-crosswind", start=-800.0)
+    f = design_fcs(ap)
+    a = simulate(ap, duration=4.0, fcs=f, engine="fast")
+    b = simulate(ap, duration=4.0, fcs=f, engine="reference")
+    # the fast engine's wind is the c.g.'s to |grad G| 1e-7 m; round-off over 400 steps
+    scale = np.abs(b.state).max(axis=0) + 1.0
+    assert np.all(np.abs(a.state - b.state).max(axis=0) <= 1e-10 * scale)
+    np.testing.assert_allclose(a.wind_e, b.wind_e, rtol=0, atol=1e-9)
+    assert a.wind_sampling_error < 1e-7
+
+
+def test_step_halving_order_four_without_limits(fcs):
+    """A microburst that moves no control to a limit (Vicroy at u_m = 4 m/s): RK4 order."""
+    wind = Vicroy(u_m=4.0, r_p=500.0, z_m=96.0, alpha=2.9, c1=-0.15, c2=-3.2175)
+    ap = setup_approach(wind=wind, crossing_height=HEIGHT, start=-1300.0)
+    conv = step_halving(ap, duration=30.0, dt=0.04, levels=4, fcs=fcs)
+    print(format_convergence(conv))
+    assert np.abs(conv.figures[:, 5:]).max() < 0.9  # no surface near its travel
+    # fourth order within +-0.4 (the ratios carry the next term of the error series)
+    assert np.all(np.abs(conv.observed_order - 4.0) < 0.4), conv.observed_order
+
+
+def test_step_halving_changes_peaks_little_in_the_default_encounter():
+    """The default encounter through the core, 100 Hz against 200 Hz: the peak figures
+    change by less than 1e-5 of their size (the elevator and the idle-thrust limit are
+    reached, so the order drops; it is printed)."""
+    ap = setup_approach(preset="vicroy", start=-1300.0)
+    conv = step_halving(ap, duration=30.0, dt=0.02, levels=3)
+    print(format_convergence(conv))
+    change = conv.changes[-1]
+    size = np.abs(conv.figures[-1]) + 1e-3  # + 1 mm, 1e-3 rad ... floor for zero figures
+    # tolerance 1e-5 relative: a peak sampled on the step grid is off by ~(dt/T)^2 of
+    # its size (T ~ 5 s, the shortest time scale of the peaks: 4e-6 at 100 Hz)
+    assert np.all(change <= 1e-5 * size), change / size
+
+
+def test_ground_crossing_stops_with_time_position_and_history(calm, fcs):
+    ap = dataclasses.replace(calm, wind=UniformWind([0.0, 0.0, 25.0]))  # 25 m/s down
+    z0 = initial_state(ap, fcs)
+    z0[2] = -60.0  # 60 m up
+    with pytest.raises(SimulationError, match=r"below the ground at t = \d+\.\d+ s, position") as e:
+        simulate(ap, duration=20.0, fcs=open_loop(fcs), z0=z0)
+    r = e.value.result
+    assert not r.completed
+    assert r.n_samples >= 2 and r.time[-1] == pytest.approx(e.value.time)
+    # descending at ~29 m/s: 60 m last ~2 s, and the last sample is the first below ground
+    assert 1.5 < e.value.time < 2.5
+    assert -r.state[-1, 2] < 0.0 <= -r.state[-2, 2]
+
+
+def test_alpha_beyond_the_coefficients_range_stops():
+    ap = setup_approach(preset="elliptical")
+    with pytest.raises(SimulationError, match="angle of attack .* left the range") as e:
+        simulate(ap, terms="none")
+    assert e.value.result.n_samples > 100
+    assert e.value.result.alpha[-1] <= math.radians(-10.0)
+
+
+def test_divergence_stops(calm, fcs):
+    bad = dataclasses.replace(fcs, K=-3.0 * fcs.K)  # positive feedback
+    z0 = initial_state(calm, fcs)
+    z0[4] += 0.5
+    with pytest.raises(SimulationError, match=r"at t = .* s, position X = ") as e:
+        simulate(calm, duration=60.0, fcs=bad, z0=z0)
+    assert e.value.result.n_samples == pytest.approx(e.value.time / 0.01 + 1)
+
+
+def test_bad_options(calm):
+    from aero.errors import StudyError
+
+    with pytest.raises(StudyError, match="dt must be > 0"):
+        simulate(calm, dt=0.0)
+    with pytest.raises(StudyError, match="duration must be > 0"):
+        simulate(calm, duration=-1.0)
+    with pytest.raises(StudyError, match="engine must be"):
+        simulate(calm, engine="euler")
+    with pytest.raises(Exception, match="terms must be one of"):
+        simulate(calm, terms="some")
+
+
+def test_result_is_frozen(calm, fcs):
+    r = simulate(calm, duration=0.1, fcs=fcs)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        r.dt = 1.0
+    with pytest.raises(ValueError):
+        r.state[0, 0] = 1.0
