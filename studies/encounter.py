@@ -485,7 +485,9 @@ class EncounterResult:
         )
 
 
-def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: GlidePath):
+def compute_encounter(
+    wind_field, coefficients: AeroCoefficients, *, path: GlidePath, shear_beta=None
+):
     """Fly a fixed path through a wind field and collect the shear increments.
 
     Parameters
@@ -496,6 +498,11 @@ def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: Glide
         Shear coefficients ``C, D`` (Eq. 10) of the configuration, referred to its moment
         reference point, which flies along the path.
     path : GlidePath, keyword
+    shear_beta : (6, 9) array or None, keyword
+        Sideslip derivative of the shear matrix, ``d C_X_s / d beta`` [per rad]
+        (:func:`sideslip_shear_slope`). When given, the increments use the shear matrix
+        at the local sideslip, ``shear(alpha) + (beta - beta_c) shear_beta`` with
+        ``beta_c`` the coefficients' own sideslip; None neglects the sideslip.
 
     Returns
     -------
@@ -561,6 +568,15 @@ def compute_encounter(wind_field, coefficients: AeroCoefficients, *, path: Glide
     V_still, alpha0, beta0 = air_data(T @ v_inertial_e)
     G_b = rotate_gradient(G_e, T)
     increments = coefficients.increments(G_b, V, alpha)
+    if shear_beta is not None:
+        slope = np.asarray(shear_beta, dtype=np.float64)
+        if slope.shape != (6, 9) or not np.all(np.isfinite(slope)):
+            raise StudyError(f"shear_beta must be a finite (6, 9) array, got {slope.shape}")
+        g = G_b.reshape(-1, 9)
+        db = (beta - coefficients.beta)[:, None]
+        increments = increments + db * (g @ slope.T) * (
+            coefficients.reference.row_lengths / (2.0 * V[:, None])
+        )
     speed = float(np.linalg.norm(v_inertial_e))
     F = f_factor(wind_e, G_e, wind_rate_e, v_inertial_e, V)
     return EncounterResult(
@@ -634,6 +650,8 @@ class EncounterStudy:
     preset: object
     aircraft: str
     coefficients: AeroCoefficients
+    lag: object = None
+    elevator_band_pct: tuple | None = None
 
     def __post_init__(self):
         if not isinstance(self.result, EncounterResult):
@@ -721,6 +739,14 @@ class EncounterStudy:
                 "roll_pct": table_only.peak_roll_pct,
                 "elevator_pct": table_only.peak_elevator_pct,
             },
+            "downwash_lag": (
+                None
+                if self.lag is None
+                else {
+                    "deps_dalpha": self.lag.deps_dalpha,
+                    "elevator_band_pct": list(self.elevator_band_pct),
+                }
+            ),
             "notes": notes,
             "sign_convention": (
                 "alpha_change_deg is aerodynamic (alpha - alpha0; a downdraft lowers it); the "
@@ -766,6 +792,45 @@ class EncounterStudy:
         return tuple(cols), np.stack(data, axis=1)
 
 
+def _crabbed(path: GlidePath, wind_field) -> GlidePath:
+    """The path with the heading ``psi`` into the air velocity at the window's start."""
+    import dataclasses
+
+    _, _, points = path.sample()
+    t0 = path.field_time(path.start)
+    if isinstance(wind_field, WindField):
+        w0 = wind_field.velocity(points[0], t0)
+    else:
+        w0 = np.asarray(wind_field.evaluate(points[:1])[0])[0]
+    air = path.inertial_velocity_e - w0
+    return dataclasses.replace(path, psi=math.atan2(air[1], air[0]))
+
+
+def sideslip_shear_slope(aircraft, *, alpha: float, n_chord=None, n_span=None, step=None):
+    """``d C_X_s / d beta`` [per rad]: central difference of the lattice's shear matrix.
+
+    Parameters
+    ----------
+    aircraft : aero.geometry.Aircraft
+    alpha : float [rad], keyword
+    n_chord, n_span : int or None, keyword
+    step : float [rad] or None, keyword
+        Half-step of the difference (None: 1 deg; the cross-group coefficients are odd
+        and nearly linear in beta over +-10 deg, report Fig. 3c).
+
+    Returns
+    -------
+    (6, 9) ndarray
+    """
+    from aero.solver import compute_coefficients
+
+    h = math.radians(1.0) if step is None else float(step)
+    kw = dict(alpha=alpha, n_chord=n_chord, n_span=n_span)
+    plus = compute_coefficients(aircraft, beta=h, **kw).shear
+    minus = compute_coefficients(aircraft, beta=-h, **kw).shear
+    return (np.asarray(plus) - np.asarray(minus)) / (2.0 * h)
+
+
 def _wind_preset(preset: str, wind_file, crossing_height):
     """The named preset, or a gridded file wrapped as a preset of category "user field"."""
     from aero.wind import WindPreset, get_preset, read_wind_file
@@ -801,6 +866,8 @@ def run_encounter(
     solver: str | None = None,
     wind_file=None,
     time_offset: float = 0.0,
+    downwash_lag: bool = False,
+    crab: bool = False,
 ) -> EncounterStudy:
     """The paper's approach encounter with both control-authority measures (Figs. 4-7).
 
@@ -831,6 +898,17 @@ def run_encounter(
         ``crossing_height`` is required and the path is the default +-3 km window.
     time_offset : float [s], keyword, default 0
         Field time when the airplane is abeam the centre (moves a translating cell).
+    downwash_lag : bool, keyword, default False
+        Scale the tail's part of the ``w_x`` shear coefficients by ``1 - deps/dalpha``
+        (:class:`DownwashLag`; two more lattice solves: the wing alone, the tail alone),
+        and report the elevator authority as a band over the lag (off/on) and the
+        control power (lattice / table).
+    crab : bool, keyword, default False
+        Fly crabbed: heading into the wind met at the window's start, so that the
+        sideslip is zero there (a crosswind approach), and let the increments use the
+        sideslip-dependent shear matrix at the local sideslip along the path
+        (:func:`sideslip_shear_slope`, two more lattice solves). Without it the shear
+        matrix is the one at zero sideslip, as in the paper.
 
     Returns
     -------
@@ -860,6 +938,8 @@ def run_encounter(
         end=end,
         time_offset=time_offset,
     )
+    if crab:
+        path = _crabbed(path, wind.field)
     if coefficients is None:
         from aero.aircraft import load_aircraft
         from aero.solver import compute_coefficients
@@ -868,7 +948,33 @@ def run_encounter(
         coefficients = compute_coefficients(
             load_aircraft(aircraft), alpha=float(alpha0), beta=0.0, n_chord=n_chord, n_span=n_span
         )
-    result = compute_encounter(wind.field, coefficients, path=path)
+    shear_beta = None
+    if crab:
+        from aero.aircraft import load_aircraft
+
+        shear_beta = sideslip_shear_slope(
+            load_aircraft(aircraft), alpha=coefficients.alpha, n_chord=n_chord, n_span=n_span
+        )
+    lag = band = None
+    if downwash_lag:
+        from aero.aircraft import load_aircraft
+
+        _, alpha0, _ = air_data(path.T @ path.inertial_velocity_e)
+        lag = tail_downwash_lag(
+            load_aircraft(aircraft), alpha=float(alpha0), n_chord=n_chord, n_span=n_span
+        )
+        plain = coefficients
+        coefficients = lag.apply(coefficients)
+        # the elevator authority over the assumptions: lattice or table control power,
+        # with or without the lag
+        peaks = []
+        for coeffs in (plain, coefficients):
+            res = compute_encounter(wind.field, coeffs, path=path, shear_beta=shear_beta)
+            dem = moment_increments(res.increments)
+            for cs in (control_set(coeffs), control_set(None)):
+                peaks.append(paper_authority(dem, cs).peak_elevator_pct)
+        band = (min(peaks), max(peaks))
+    result = compute_encounter(wind.field, coefficients, path=path, shear_beta=shear_beta)
     controls = control_set(coefficients)
     demand = moment_increments(result.increments)
     return EncounterStudy(
@@ -878,4 +984,208 @@ def run_encounter(
         preset=wind,
         aircraft=aircraft,
         coefficients=coefficients,
+        lag=lag,
+        elevator_band_pct=band,
+    )
+
+
+# ---------------------------------------------------------------------------------------
+# roll and elevator on one track, for several fields
+
+
+#: Authorities below this [%] are round-off (an axisymmetric field on its axis gives
+#: about 1e-14 % of roll), reported as zero by the figures and the closest-case search.
+ROUND_OFF_PCT = 1e-9
+
+
+@dataclass(frozen=True)
+class TrackAuthority:
+    """Peak roll and elevator authority and the F-factor on one track through one field.
+
+    Attributes
+    ----------
+    preset : str
+    category : str
+        The preset's category (``aero.presets.CATEGORIES``).
+    lateral_offset : float [m]
+    peak_roll_pct, peak_elevator_pct : float [%]
+        The paper's measures (Figs. 6-7), both on this same track.
+    peak_f_factor, peak_f_factor_1km : float [-]
+    """
+
+    preset: str
+    category: str
+    lateral_offset: float
+    peak_roll_pct: float
+    peak_elevator_pct: float
+    peak_f_factor: float
+    peak_f_factor_1km: float
+
+    @property
+    def distance_to_paper(self) -> float:
+        """``max(|ln(roll/9)|, |ln(elevator/21)|)``: the larger factor by which either
+        peak misses the paper's (inf when a peak is zero)."""
+        with np.errstate(divide="ignore"):
+            r = (
+                abs(math.log(self.peak_roll_pct / PAPER_PEAK_ROLL_PCT))
+                if self.peak_roll_pct > 0
+                else math.inf
+            )
+            e = (
+                abs(math.log(self.peak_elevator_pct / PAPER_PEAK_ELEVATOR_PCT))
+                if self.peak_elevator_pct > 0
+                else math.inf
+            )
+        return max(r, e)
+
+
+def track_authorities(
+    coefficients: AeroCoefficients,
+    presets,
+    *,
+    lateral_offset: float = 0.0,
+    spacing: float = 10.0,
+) -> tuple[TrackAuthority, ...]:
+    """Fly each preset's path at one lateral offset; roll and elevator on that one track.
+
+    Parameters
+    ----------
+    coefficients : AeroCoefficients
+        Shear and control coefficients (``studies.allocation.control_set`` takes the
+        control powers from them).
+    presets : iterable of str
+        Names of ``aero.wind.PRESETS``.
+    lateral_offset : float [m], keyword, default 0 (the paper's centreline track)
+    spacing : float [m], keyword, default 10
+
+    Returns
+    -------
+    tuple of TrackAuthority, in the order given
+    """
+    from aero.wind import get_preset
+
+    controls = control_set(coefficients)
+    rows = []
+    for name in presets:
+        p = get_preset(name)
+        path = GlidePath(
+            crossing_height=p.crossing_height,
+            spacing=spacing,
+            lateral_offset=lateral_offset,
+            start=p.window[0],
+            end=p.window[1],
+        )
+        res = compute_encounter(p.field, coefficients, path=path)
+        auth = paper_authority(moment_increments(res.increments), controls)
+        rows.append(
+            TrackAuthority(
+                preset=name,
+                category=p.category,
+                lateral_offset=float(lateral_offset),
+                peak_roll_pct=auth.peak_roll_pct,
+                peak_elevator_pct=auth.peak_elevator_pct,
+                peak_f_factor=res.peak_f_factor,
+                peak_f_factor_1km=res.peak_f_factor_1km,
+            )
+        )
+    return tuple(rows)
+
+
+def closest_to_paper(rows) -> TrackAuthority:
+    """The row whose roll and elevator peaks, on its one track, miss the paper's 9 % and
+    21 % by the smallest factor (:attr:`TrackAuthority.distance_to_paper`)."""
+    rows = tuple(rows)
+    if not rows:
+        raise StudyError("closest_to_paper needs at least one track")
+    return min(rows, key=lambda r: r.distance_to_paper)
+
+
+# ---------------------------------------------------------------------------------------
+# the tail's downwash lag
+
+
+@dataclass(frozen=True)
+class DownwashLag:
+    """The tail's share of the pitch-group shear coefficients and the downwash gradient.
+
+    Attributes
+    ----------
+    deps_dalpha : float [-]
+        Downwash gradient at the tail from the lattice, ``1 - C_L_alpha,tail(with wing) /
+        C_L_alpha,tail(alone)``.
+    tail_C, tail_D : (6, 9) arrays
+        The tail's part of ``C`` and ``D`` (Eq. 10): the full configuration's minus the
+        wing alone's, both about the same moment reference.
+    """
+
+    deps_dalpha: float
+    tail_C: np.ndarray
+    tail_D: np.ndarray
+
+    def apply(self, coefficients: AeroCoefficients) -> AeroCoefficients:
+        """Coefficients whose ``w_x`` column has the tail part scaled by ``1 - deps_dalpha``.
+
+        Notes
+        -----
+        In a gradient ``dw/dx`` the tail, ``l_t`` behind the wing, meets the wind the wing
+        met ``l_t / V`` earlier, and so does the wing's downwash that reaches it: the
+        quasi-steady lattice lets the downwash respond at once. With the lag the
+        downwash at the tail carries the wing's earlier state, which cancels the fraction
+        ``deps/dalpha`` of the tail's own angle change, so the tail part of every row's
+        ``w_x`` coefficient is multiplied by ``1 - deps/dalpha`` (Etkin, *Dynamics of
+        Atmospheric Flight*, sec. on the downwash lag of C_m_alpha_dot, applied to the
+        gradient instead of the rate).
+        """
+        import dataclasses
+
+        from aero.coefficients import COLUMNS
+
+        j = COLUMNS.index("w_x")
+        C = np.array(coefficients.C)
+        D = np.array(coefficients.D)
+        shear = np.array(coefficients.shear)
+        C[:, j] -= self.deps_dalpha * self.tail_C[:, j]
+        D[:, j] -= self.deps_dalpha * self.tail_D[:, j]
+        tail_at_alpha = coefficients.alpha * self.tail_C[:, j] + self.tail_D[:, j]
+        shear[:, j] -= self.deps_dalpha * tail_at_alpha
+        return dataclasses.replace(coefficients, C=C, D=D, shear=shear)
+
+
+def tail_downwash_lag(aircraft, *, alpha: float, n_chord=None, n_span=None) -> DownwashLag:
+    """The tail's part of the shear coefficients and the lattice's downwash gradient.
+
+    Parameters
+    ----------
+    aircraft : aero.geometry.Aircraft
+        The first surface named "wing" (else the first surface) is the wing; all others
+        are the tail.
+    alpha : float [rad], keyword
+    n_chord, n_span : int or None, keyword
+
+    Returns
+    -------
+    DownwashLag
+    """
+    import dataclasses
+
+    from aero.solver import compute_coefficients
+
+    names = [s.name for s in aircraft.surfaces]
+    k = names.index("wing") if "wing" in names else 0
+    wing = aircraft.surfaces[k]
+    tail = tuple(s for i, s in enumerate(aircraft.surfaces) if i != k)
+    if not tail:
+        raise StudyError(f"aircraft {aircraft.name!r} has no tail surface for the downwash lag")
+    kw = dict(alpha=alpha, beta=0.0, n_chord=n_chord, n_span=n_span)
+    full = compute_coefficients(aircraft, **kw)
+    alone = compute_coefficients(dataclasses.replace(aircraft, surfaces=(wing,)), **kw)
+    tail_only = compute_coefficients(dataclasses.replace(aircraft, surfaces=tail), **kw)
+    L = 0  # C_L row; alpha column of alpha_beta
+    in_place = full.alpha_beta[L, 0] - alone.alpha_beta[L, 0]
+    isolated = tail_only.alpha_beta[L, 0]
+    deps = 1.0 - in_place / isolated if isolated != 0.0 else 0.0
+    return DownwashLag(
+        deps_dalpha=float(deps),
+        tail_C=np.asarray(full.C) - np.asarray(alone.C),
+        tail_D=np.asarray(full.D) - np.asarray(alone.D),
     )

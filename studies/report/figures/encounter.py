@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from aero.coefficients import COLUMNS
 from aero.errors import StudyError
@@ -67,11 +68,15 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
     fig = Figure(figsize=(8.0, 4.2), layout="constrained")
     ax = fig.add_subplot()
     lim = float(np.max(np.abs(up))) or 1.0
-    cs = ax.contourf(S, H, up, levels=np.linspace(-lim, lim, 21), cmap="RdBu")
-    fig.colorbar(cs, ax=ax, label="vertical wind (up) [m/s]")
+    # Round levels (..., -2, 0, 2, ... m/s), not 21 divisions of the field's own maximum.
+    levels = MaxNLocator(nbins=20, symmetric=True).tick_values(-lim, lim)
+    cs = ax.contourf(S, H, up, levels=levels, cmap="RdBu")
+    cbar = fig.colorbar(cs, ax=ax, label="vertical wind (up) [m/s]")
+    ticks = MaxNLocator(nbins=8, symmetric=True).tick_values(-lim, lim)
+    cbar.set_ticks(ticks[(ticks >= levels[0]) & (ticks <= levels[-1])])
     step_x = max(n_x // 24, 1)
     step_h = max(n_h // 12, 1)
-    ax.quiver(
+    arrows = ax.quiver(
         S[::step_h, ::step_x],
         H[::step_h, ::step_x],
         along[::step_h, ::step_x],
@@ -82,6 +87,11 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
         width=0.002,
         color="0.2",
     )
+    speed = float(np.hypot(along, up).max())
+    if speed > 0.0:
+        # The arrows' scale: one arrow of a round speed near half the largest.
+        ref = float(MaxNLocator(nbins=2, steps=[1, 2, 5, 10]).tick_values(0.0, speed / 2)[1])
+        ax.quiverkey(arrows, 0.04, 0.06, ref, f"wind {ref:g} m/s", labelpos="E", coordinates="axes")
     ax.plot(result.s, result.height, "k-", lw=2.0, label="flight path")
     ax.set_xlabel("distance along track from the point abeam the centre [m]")
     ax.set_ylabel("height [m]")
@@ -118,23 +128,95 @@ def figure_air_data(result: EncounterResult) -> Figure:
     for v in PAPER_RANGES.shear_per_s:
         axs[2].axhline(v, ls="--", color="0.5")
     axs[2].set_ylabel("body-axis gradient [1/s]")
-    axs[2].legend(ncol=5, fontsize="small", loc="lower right")
+    # Beside the axes: inside, the legend covered the w_x minimum.
+    axs[2].legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
     axs[2].set_xlabel("distance along track [m]")
     axs[0].set_title("Air data along the path (dashed: the paper's ranges)")
     return fig
 
 
+#: A moment change whose peak is below this fraction of the largest moment change on the
+#: path is round-off (on the axis of an axisymmetric field the lateral ones are ~1e-19
+#: against ~1e-2): it is drawn as zero and labelled, not plotted as a signal.
+ROUND_OFF_FRACTION = 1e-9
+
+
 def figure_increments(result: EncounterResult) -> Figure:
-    """Rolling, pitching and yawing moment changes along the path (Fig. 5a-c)."""
+    """Rolling, pitching and yawing moment changes along the path (Fig. 5a-c).
+
+    A moment whose peak is below ``ROUND_OFF_FRACTION`` of the largest of the three is
+    drawn as zero with a note giving its peak (round-off, not a signal).
+    """
     _check(result, EncounterResult, "result")
     fig = Figure(figsize=(8.0, 7.0), layout="constrained")
     axs = fig.subplots(3, 1, sharex=True)
-    for ax, (name, row, word) in zip(axs, _MOMENTS, strict=True):
-        ax.plot(result.s, result.increments[:, row])
+    peaks = [float(np.abs(result.increments[:, row]).max()) for _, row, _ in _MOMENTS]
+    largest = max(peaks)
+    for ax, (name, row, word), peak in zip(axs, _MOMENTS, peaks, strict=True):
+        if peak <= ROUND_OFF_FRACTION * largest:
+            ax.plot(result.s, np.zeros_like(result.s))
+            ax.text(
+                0.5,
+                0.5,
+                f"zero to round-off (peak |d{name}| = {peak:.1e}): no lateral gradient on "
+                "this track",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                fontsize="small",
+            )
+            ax.set_ylim(-1.0, 1.0)
+        else:
+            ax.plot(result.s, result.increments[:, row])
         ax.axhline(0.0, color="0.7", lw=0.8)
         ax.set_ylabel(f"d{name}")
         ax.set_title(f"change in {word}-moment coefficient", fontsize="medium")
     axs[-1].set_xlabel("distance along track [m]")
+    return fig
+
+
+def figure_f_factor(result: EncounterResult) -> Figure:
+    """The F-factor along the path, its 1-km average and the alert threshold."""
+    from aero.hazard import F_FACTOR_ALERT
+
+    _check(result, EncounterResult, "result")
+    fig = Figure(figsize=(8.0, 3.8), layout="constrained")
+    ax = fig.add_subplot()
+    ax.plot(result.s, result.f_factor, label="F-factor")
+    ax.plot(result.s, result.f_factor_1km, label="1-km average")
+    ax.axhline(
+        F_FACTOR_ALERT,
+        ls="--",
+        color="C3",
+        label=f"alert {F_FACTOR_ALERT:g} (TSO-C117a, secondary sources [R])",
+    )
+    ax.axhline(0.0, color="0.7", lw=0.8)
+    ax.set_xlabel("distance along track [m]")
+    ax.set_ylabel("F = (dW_x/dt)/g - w/V")
+    ax.set_title("Wind-shear hazard index along the path")
+    ax.legend(fontsize="small")
+    return fig
+
+
+def figure_offset_envelope(offsets, roll_pct, elevator_pct, *, chosen=None) -> Figure:
+    """Peak roll and elevator authority against the track's lateral offset.
+
+    Each offset is one track: both curves at an offset come from the same track. This is
+    an envelope over tracks the paper did not fly (its track is offset 0).
+    """
+    offsets = np.asarray(offsets, dtype=float)
+    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
+    ax = fig.add_subplot()
+    ax.plot(offsets, roll_pct, "o-", ms=3, label="peak roll authority")
+    ax.plot(offsets, elevator_pct, "s-", ms=3, label="peak elevator authority")
+    ax.axhline(PAPER_PEAK_ROLL_PCT, ls="--", color="C0", lw=0.8, label="paper: roll 9 %")
+    ax.axhline(PAPER_PEAK_ELEVATOR_PCT, ls="--", color="C1", lw=0.8, label="paper: elevator 21 %")
+    if chosen is not None:
+        ax.axvline(chosen, color="0.5", lw=0.8)
+    ax.set_xlabel("lateral offset of the track from the microburst axis [m]")
+    ax.set_ylabel("% of control authority")
+    ax.set_title("Offset envelope (not the paper's track, which is at offset 0)")
+    ax.legend(fontsize=8)
     return fig
 
 
@@ -180,11 +262,26 @@ def figure_allocation(allocation: Allocation, result: EncounterResult) -> Figure
     axs[0].set_ylabel("travel fraction [-]")
     axs[0].legend(loc="upper right")
     cs = allocation.controls
+    drawn: list[tuple[str, np.ndarray]] = []
+    styles = ("-", "--", "-.", ":")
     for k, name in enumerate(cs.names):
         span = cs.upper[k] if cs.upper[k] >= -cs.lower[k] else -cs.lower[k]
-        axs[1].plot(result.s, allocation.u[:, k] / span, label=name)
+        curve = allocation.u[:, k] / span
+        # A surface moved exactly like an earlier one would hide under it: say so, and
+        # give every surface its own line style and width so that both stay visible.
+        scale = max(float(np.abs(curve).max()), 1e-12)
+        same = [n for n, c in drawn if float(np.abs(c - curve).max()) <= 2e-3 * scale]
+        label = name + (f" (= {same[0]})" if same else "")
+        axs[1].plot(
+            result.s,
+            curve,
+            styles[k % len(styles)],
+            lw=2.6 - 0.5 * min(k, 3),
+            label=label,
+        )
+        drawn.append((name, curve))
     axs[1].set_ylabel("deflection / largest travel [-]")
-    axs[1].legend(ncol=4, fontsize="small")
+    axs[1].legend(ncol=4, fontsize="small", loc="lower right")  # below the flat tails
     axs[1].set_xlabel("distance along track [m]")
     axs[0].set_title(f"Control allocation (CasADi {allocation.solver})")
     return fig

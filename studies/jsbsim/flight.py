@@ -1,481 +1,32 @@
-"""JSBSim: the wind-shear terms as a JSBSim system file, and JSBSim's 737 flown through a
-:class:`aero.wind.WindField`.
-
-Two engines share the conventions below:
-
-* :func:`system_file_text` / :func:`write_system_file` turn an
-  :class:`~aero.coefficients.AeroCoefficients` into a JSBSim ``<system>`` file: 54 tables
-  ``alpha C + D`` (Vicroy 1989, Eq. 10) against ``aero/alpha-rad``, nine gradient
-  properties that the host simulator sets, and the six load increments (Eq. 11) in lbs
-  and lbs ft, computed by JSBSim's own ``<function>`` machinery. The file is plain XML;
-  writing it does not need JSBSim.
-* :func:`fly_approach` flies a copy of JSBSim's 737 (sockets stripped, written into a
-  temporary folder, never into the package) down a :class:`studies.encounter.GlidePath`
-  through any wind field, with the wind set at the c.g. every step and, optionally, the
-  gradient loads of the project's coefficients added through ``<external_reactions>``.
-
-JSBSim is an optional dependency (``pip install 'windshear[jsbsim]'``); it is imported
-only when a flight or a check runs (:func:`require_jsbsim`).
-
-Axes and units
---------------
-Inside: SI, radians, earth axes NED (X north, Y east, Z down; altitude ``h = -Z``), body
-axes x forward, y right, z down. JSBSim's local frame is NED at the airplane too; its
-``atmosphere/wind-north-fps``, ``-east-fps``, ``-down-fps`` are the project's wind
-``(U, V, W)`` in ft/s (W positive down), and ``position/from-start-neu-n-ft``, ``-e-ft``
-give the ground track from the trim point. The gradient tensor of the field at the c.g.
-is rotated to body axes, ``G_b = T G_e T^T`` (:func:`studies.encounter.rotate_gradient`),
-with T from JSBSim's Euler angles; over a few kilometres the curvature of JSBSim's round
-earth (0.5 mrad per 3 km) is neglected.
-
-Loads
------
-With ``C_X = (alpha C + D)[X, :] . G_b.reshape(9) * l_X / (2 V)`` (Eq. 11; l_X = cbar for
-C_L, C_D, C_m and b for C_Y, C_l, C_n) and the project's reference area S:
-lift ``q S C_L`` along ``(sin a, 0, -cos a)``, drag ``q S C_D`` along ``-u_hat``, side
-force ``q S C_Y`` along body y, and the moments ``q S l_X C_X`` about the moment reference
-point of the coefficients, which is placed at the host's aerodynamic reference point
-(``AERORP``): JSBSim then adds the moment of the forces about its c.g.
-
-References
-----------
-D. D. Vicroy, "Effect of Spatial Wind Gradients on Airplane Aerodynamics", J. Aircraft 26,
-1989 (Eqs. 10-11). J. S. Berndt and the JSBSim team, *JSBSim Reference Manual* (system
-files, ``<function>``, ``<external_reactions>``).
-"""
+"""JSBSim's 737 flown down a glide path through any wind field (see :mod:`studies.jsbsim`)."""
 
 from __future__ import annotations
 
 import functools
-import logging
 import math
-import os
 import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from aero.checks import finite_number, frozen_array
-from aero.coefficients import COLUMNS, ROW_LENGTH, ROWS, AeroCoefficients
+from aero.coefficients import AeroCoefficients
 from aero.errors import StudyError
 from aero.units import FT, INCH, KT, LBF
-
-# ----------------------------------------------------------------------------------------
-# names shared by the system file and the flight harness
-
-#: The optional extra that installs JSBSim.
-JSBSIM_EXTRA = "jsbsim"
-#: Properties the host simulator sets: the body-axis gradient tensor [1/s], G_b[i, j] =
-#: du_i/dx_j in the order of :data:`aero.coefficients.COLUMNS` (u_x, u_y, ... w_z).
-GRADIENT_PROPERTIES: tuple[str, ...] = tuple(f"windshear/gradient/{c}-per_sec" for c in COLUMNS)
-#: The six coefficient increments of Eq. 11 (rows of :data:`aero.coefficients.ROWS`).
-COEFFICIENT_PROPERTIES: tuple[str, ...] = tuple(f"windshear/coefficient/{r}" for r in ROWS)
-#: The six load increments, in the order of ROWS: lift, drag, side force [lbs] and rolling,
-#: pitching, yawing moment [lbs ft] about the moment reference point.
-LOAD_PROPERTIES: tuple[str, ...] = (
-    "windshear/force/lift-lbs",
-    "windshear/force/drag-lbs",
-    "windshear/force/side-lbs",
-    "windshear/moment/roll-lbsft",
-    "windshear/moment/pitch-lbsft",
-    "windshear/moment/yaw-lbsft",
+from studies.jsbsim.aircraft import (
+    AIRCRAFT,
+    REACTION_FORCES,
+    REACTION_MOMENTS,
+    _location,
+    aircraft_definition,
+    open_aircraft,
+    write_aircraft,
 )
-#: The force increment in body axes (x forward, y right, z down) [lbs].
-BODY_FORCE_PROPERTIES: tuple[str, ...] = (
-    "windshear/force/x-body-lbs",
-    "windshear/force/y-body-lbs",
-    "windshear/force/z-body-lbs",
+from studies.jsbsim.names import (
+    _PSF,
+    require_jsbsim,
 )
-#: Reference area [ft^2], span [ft] and chord [ft] of the coefficients (the host may
-#: override them, e.g. to scale the terms to its own airplane).
-REFERENCE_PROPERTIES: tuple[str, ...] = (
-    "windshear/reference/area-sqft",
-    "windshear/reference/span-ft",
-    "windshear/reference/chord-ft",
-)
-#: Name of the exported ``<system>``; also how a file written here is recognised.
-SYSTEM_NAME = "windshear-gradient-terms"
-#: First comment of every exported file (with :data:`SYSTEM_NAME`: "this file is ours").
-MARKER = "Written by `windshear export jsbsim`"
-#: Breakpoints of the alpha tables [deg]: the linear range of the lattice
-#: (aero.solver.ALPHA_LINEAR_RANGE_DEG); JSBSim holds the end values beyond them.
-ALPHA_BREAKPOINTS_DEG: tuple[float, ...] = (-5.0, 0.0, 5.0, 10.0, 15.0)
-#: Airspeed [ft/s] below which the system file divides by this value instead (keeps the
-#: increments finite while JSBSim initialises at zero speed).
-MIN_AIRSPEED_FPS = 1.0
-
-_PSF = LBF / FT**2  # Pa per lbf/ft^2
-
-
-def shear_property(row: str, column: str) -> str:
-    """Name of the table property ``(alpha C + D)[row, column]`` of the system file."""
-    return f"windshear/shear/{row}_{column}"
-
-
-def require_jsbsim():
-    """Import and return the ``jsbsim`` module, or a one-line :class:`StudyError`.
-
-    Raises
-    ------
-    aero.errors.StudyError
-        JSBSim is not installed (the message names the extra to install).
-    """
-    try:
-        import jsbsim
-    except ImportError as exc:
-        raise StudyError(
-            f"JSBSim is not installed: pip install 'windshear[{JSBSIM_EXTRA}]'"
-        ) from exc
-    return jsbsim
-
-
-# ----------------------------------------------------------------------------------------
-# the system file
-
-
-def _num(value: float) -> str:
-    return repr(float(value))
-
-
-def _sub(parent: ET.Element, tag: str, text: str | None = None, **attrib) -> ET.Element:
-    el = ET.SubElement(parent, tag, attrib)
-    if text is not None:
-        el.text = text
-    return el
-
-
-def _product(parent: ET.Element, *properties: str, values: tuple[float, ...] = ()):
-    prod = _sub(parent, "product")
-    for v in values:
-        _sub(prod, "value", _num(v))
-    for p in properties:
-        _sub(prod, "property", p)
-    return prod
-
-
-def _shear_tables(system: ET.Element, coefficients: AeroCoefficients) -> None:
-    alphas = np.radians(ALPHA_BREAKPOINTS_DEG)
-    for i, row in enumerate(ROWS):
-        for k, col in enumerate(COLUMNS):
-            fn = _sub(system, "function", name=shear_property(row, col))
-            _sub(
-                fn,
-                "description",
-                f"{row}_{col}(alpha) = {coefficients.C[i, k]:.6g} alpha + "
-                f"{coefficients.D[i, k]:.6g} (Eq. 10)",
-            )
-            table = _sub(fn, "table")
-            _sub(table, "independentVar", "aero/alpha-rad", lookup="row")
-            values = alphas * coefficients.C[i, k] + coefficients.D[i, k]
-            data = "".join(
-                f"\n{_num(a):>24} {_num(v):>24}" for a, v in zip(alphas, values, strict=True)
-            )
-            _sub(table, "tableData", data + "\n")
-
-
-def _coefficient_functions(system: ET.Element) -> None:
-    length = {"c": REFERENCE_PROPERTIES[2], "b": REFERENCE_PROPERTIES[1]}
-    for row, kind in zip(ROWS, ROW_LENGTH, strict=True):
-        fn = _sub(system, "function", name=f"windshear/coefficient/{row}")
-        _sub(fn, "description", f"{row} increment, Eq. 11: sum_k {row}_k(alpha) G_k l/(2V)")
-        prod = _sub(fn, "product")
-        _sub(prod, "value", "0.5")
-        _sub(prod, "property", length[kind])
-        quot = _sub(prod, "quotient")
-        _sub(quot, "value", "1.0")
-        vmax = _sub(quot, "max")
-        _sub(vmax, "property", "velocities/vt-fps")
-        _sub(vmax, "value", _num(MIN_AIRSPEED_FPS))
-        total = _sub(prod, "sum")
-        for col, grad in zip(COLUMNS, GRADIENT_PROPERTIES, strict=True):
-            _product(total, shear_property(row, col), grad)
-
-
-def _load_functions(system: ET.Element) -> None:
-    area, span, chord = REFERENCE_PROPERTIES
-    lengths = {"c": (chord,), "b": (span,)}
-    for i, (row, kind) in enumerate(zip(ROWS, ROW_LENGTH, strict=True)):
-        fn = _sub(system, "function", name=LOAD_PROPERTIES[i])
-        moment = i >= 3
-        arm = lengths[kind] if moment else ()
-        _sub(fn, "description", f"q S{' l' if moment else ''} {row}")
-        _product(fn, "aero/qbar-psf", area, *arm, COEFFICIENT_PROPERTIES[i])
-    # body-axis forces: F_b = -D u_hat + L (sin a, 0, -cos a) + Y e_y
-    lift, drag, side = LOAD_PROPERTIES[:3]
-    fx, fy, fz = BODY_FORCE_PROPERTIES
-    fn = _sub(system, "function", name=fx)
-    _sub(fn, "description", "-D cos(alpha) cos(beta) + L sin(alpha)")
-    s = _sub(fn, "sum")
-    p = _product(s, drag, values=(-1.0,))
-    _sub(_sub(p, "cos"), "property", "aero/alpha-rad")
-    _sub(_sub(p, "cos"), "property", "aero/beta-rad")
-    p = _product(s, lift)
-    _sub(_sub(p, "sin"), "property", "aero/alpha-rad")
-    fn = _sub(system, "function", name=fy)
-    _sub(fn, "description", "-D sin(beta) + Y")
-    s = _sub(fn, "sum")
-    p = _product(s, drag, values=(-1.0,))
-    _sub(_sub(p, "sin"), "property", "aero/beta-rad")
-    _sub(s, "property", side)
-    fn = _sub(system, "function", name=fz)
-    _sub(fn, "description", "-D sin(alpha) cos(beta) - L cos(alpha)")
-    s = _sub(fn, "sum")
-    p = _product(s, drag, values=(-1.0,))
-    _sub(_sub(p, "sin"), "property", "aero/alpha-rad")
-    _sub(_sub(p, "cos"), "property", "aero/beta-rad")
-    p = _product(s, lift, values=(-1.0,))
-    _sub(_sub(p, "cos"), "property", "aero/alpha-rad")
-
-
-def system_file_text(coefficients: AeroCoefficients, *, source: str = "") -> str:
-    """The wind-shear terms of ``coefficients`` as a JSBSim ``<system>`` file.
-
-    Parameters
-    ----------
-    coefficients : AeroCoefficients
-        Slopes ``C`` and intercepts ``D`` (Eq. 10) and the reference values.
-    source : str, keyword
-        One line naming where the coefficients came from (written into the header).
-
-    Returns
-    -------
-    str
-        XML text: ``<system name="windshear-gradient-terms">`` with the interface
-        properties (:data:`GRADIENT_PROPERTIES`, default 0, and
-        :data:`REFERENCE_PROPERTIES`, default the coefficients' S, b, cbar in ft), one
-        table per coefficient against ``aero/alpha-rad`` (:func:`shear_property`), the
-        coefficient increments :data:`COEFFICIENT_PROPERTIES`, the loads
-        :data:`LOAD_PROPERTIES` and the body-axis forces :data:`BODY_FORCE_PROPERTIES`.
-
-    Notes
-    -----
-    ``C_X = (l_X / 2V) sum_k (alpha C + D)[X, k] G_k`` with V = ``velocities/vt-fps`` (at
-    least :data:`MIN_AIRSPEED_FPS`), then lift ``= qbar S C_L`` [lbs] and moment ``= qbar
-    S l C`` [lbs ft] with qbar = ``aero/qbar-psf``. The tables are exact for the linear
-    model between the breakpoints (:data:`ALPHA_BREAKPOINTS_DEG`) and hold the end values
-    beyond them. JSBSim evaluates system functions before its auxiliary model, so in a
-    running simulation they use the alpha, airspeed and qbar of the previous step.
-    """
-    ref = coefficients.reference
-    system = ET.Element("system", name=SYSTEM_NAME)
-    system.append(ET.Comment(f" {MARKER}: do not edit; regenerate it instead. "))
-    lines = [
-        "Wind-shear (spatial wind gradient) increments, D. D. Vicroy, J. Aircraft 26, 1989,",
-        "Eqs. 10-11: C_X = sum_k (alpha C + D)[X, k] G_k l_X / (2 V).",
-        "Inputs (the host sets them every step): the body-axis wind gradient tensor",
-        "G[i, j] = du_i/dx_j [1/s], body axes x forward, y right, z down:",
-        *("  " + p for p in GRADIENT_PROPERTIES),
-        "Outputs: lift, drag, side force [lbs] (C_L, C_D in the free-stream axes, C_Y",
-        "body y), rolling, pitching, yawing moment [lbs ft] about the moment reference",
-        "point of the coefficients (put the forces at AERORP), body-axis forces [lbs]:",
-        *("  " + p for p in LOAD_PROPERTIES + BODY_FORCE_PROPERTIES),
-        f"Coefficients: Mach {coefficients.mach:.4g}, {coefficients.n_panels} panels"
-        + (f", {source}" if source else "")
-        + ".",
-    ]
-    system.append(ET.Comment("\n" + "\n".join("  " + line for line in lines) + "\n"))
-    for name in GRADIENT_PROPERTIES:
-        _sub(system, "property", name, value="0.0")
-    for name, value in zip(
-        REFERENCE_PROPERTIES, (ref.S / FT**2, ref.b / FT, ref.c / FT), strict=True
-    ):
-        _sub(system, "property", name, value=_num(value))
-    _shear_tables(system, coefficients)
-    _coefficient_functions(system)
-    _load_functions(system)
-    ET.indent(system, space="  ")
-    return '<?xml version="1.0"?>\n' + ET.tostring(system, encoding="unicode") + "\n"
-
-
-def is_system_file(path) -> bool:
-    """True if ``path`` is a file this module wrote (its marker comment and system name)."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            head = fh.read(4096)
-    except (OSError, UnicodeDecodeError):
-        return False
-    return MARKER in head and f'name="{SYSTEM_NAME}"' in head
-
-
-def write_system_file(text: str, path) -> Path:
-    """Write ``text`` to ``path``, refusing to replace a file this module did not write.
-
-    Parameters
-    ----------
-    text : str
-        The file (:func:`system_file_text`).
-    path : str or Path
-        Target; a missing parent folder is created. An existing file is replaced only if
-        :func:`is_system_file` recognises it; the new file appears atomically.
-
-    Returns
-    -------
-    Path
-
-    Raises
-    ------
-    aero.errors.StudyError
-        ``path`` is a folder, or an existing file that was not written by this command.
-    """
-    path = Path(path)
-    if path.is_dir():
-        raise StudyError(f"--out {path} is a folder; give a file name such as windshear.xml")
-    if path.exists() and not is_system_file(path):
-        raise StudyError(
-            f"--out {path} exists and was not written by windshear export jsbsim; "
-            "not replaced (choose another name or move it away)"
-        )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".windshear-", suffix=".xml", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
-# ----------------------------------------------------------------------------------------
-# JSBSim's 737, copied
-
-#: The JSBSim aircraft flown here (shipped with the jsbsim package).
-AIRCRAFT = "737"
-#: Names of the external reactions added to the copy: body-axis forces at AERORP [lbs]
-#: and body-axis moments [lbs ft] (see :func:`aircraft_definition`).
-REACTION_FORCES: tuple[str, ...] = ("windshear-fx", "windshear-fy", "windshear-fz")
-REACTION_MOMENTS: tuple[str, ...] = ("windshear-roll", "windshear-pitch", "windshear-yaw")
-
-
-def _package_root(jsbsim) -> Path:
-    return Path(jsbsim.get_default_root_dir())
-
-
-def _location(el: ET.Element) -> np.ndarray:
-    unit = el.get("unit", "IN").upper()
-    scale = {"IN": 1.0, "FT": 12.0, "M": 1.0 / INCH}.get(unit)
-    if scale is None:
-        raise StudyError(f"JSBSim location unit {unit!r} not understood")
-    return np.array([float(el.findtext(a)) for a in "xyz"]) * scale
-
-
-def aircraft_definition(*, system_file: str | None = None, loads_from_system: bool = False) -> str:
-    """JSBSim's 737 definition with network sockets stripped and the shear loads added.
-
-    Parameters
-    ----------
-    system_file : str or None, keyword
-        Name of a system file (in the aircraft folder) to include, e.g. the exported one.
-    loads_from_system : bool, keyword
-        False: the magnitudes of the external reactions are properties the harness sets
-        (``external_reactions/NAME/magnitude`` [lbs], ``.../magnitude-lbsft``). True:
-        they are ``<function>`` elements reading :data:`BODY_FORCE_PROPERTIES` and the
-        moments of :data:`LOAD_PROPERTIES` (the wiring of an exported system file).
-
-    Returns
-    -------
-    str
-        The XML text. The stock file's top-level ``<input>`` (ports 5137 and 5139) and
-        ``<output>`` elements are removed; an ``<external_reactions>`` block adds three
-        body-axis forces (:data:`REACTION_FORCES`) at the aerodynamic reference point
-        ``AERORP`` and three body-axis moments (:data:`REACTION_MOMENTS`).
-    """
-    jsbsim = require_jsbsim()
-    src = _package_root(jsbsim) / "aircraft" / AIRCRAFT / f"{AIRCRAFT}.xml"
-    root = ET.parse(src).getroot()
-    for el in list(root):
-        if el.tag in ("input", "output"):
-            root.remove(el)
-    aerorp = _location(root.find("metrics/location[@name='AERORP']"))
-    ext = ET.SubElement(root, "external_reactions")
-    sources = BODY_FORCE_PROPERTIES + LOAD_PROPERTIES[3:]
-    names = REACTION_FORCES + REACTION_MOMENTS
-    for k, name in enumerate(names):
-        moment = k >= 3
-        el = _sub(ext, "moment" if moment else "force", name=name, frame="BODY")
-        if loads_from_system:
-            _sub(_sub(el, "function"), "property", sources[k])
-        if not moment:
-            loc = _sub(el, "location", unit="IN")
-            for axis, value in zip("xyz", aerorp, strict=True):
-                _sub(loc, axis, _num(value))
-        direction = _sub(el, "direction")
-        for j, axis in enumerate("xyz"):
-            _sub(direction, axis, "1.0" if j == k % 3 else "0.0")
-    if system_file is not None:
-        ET.SubElement(root, "system", file=system_file)
-    ET.indent(root, space="  ")
-    return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
-
-
-def write_aircraft(folder, **options) -> Path:
-    """Write :func:`aircraft_definition` as ``folder/aircraft/737/737.xml``; return folder."""
-    folder = Path(folder)
-    target = folder / "aircraft" / AIRCRAFT
-    target.mkdir(parents=True, exist_ok=True)
-    (target / f"{AIRCRAFT}.xml").write_text(aircraft_definition(**options), encoding="utf-8")
-    return folder
-
-
-_LOG = logging.getLogger(__name__)
-_LOGGER = []  # the installed JSBSim log backend (kept alive; JSBSim's logger is global)
-
-
-def _route_jsbsim_log(jsbsim) -> None:
-    """Send JSBSim's console messages to :mod:`logging` (library code never prints)."""
-    if _LOGGER:
-        return
-
-    class _Backend(jsbsim.FGLogger):
-        def __init__(self):
-            super().__init__()
-            self.level, self.parts = 0, []
-
-        def set_level(self, level):
-            self.level, self.parts = int(level), []
-
-        def file_location(self, filename, line):
-            self.parts.append(f"{filename}:{line}: ")
-
-        def message(self, message):
-            self.parts.append(message)
-
-        def format(self, fmt):
-            pass
-
-        def flush(self):
-            text = " ".join("".join(self.parts).split())
-            self.parts = []
-            if text:
-                warn = self.level >= int(jsbsim.LogLevel.WARN)
-                _LOG.log(logging.WARNING if warn else logging.DEBUG, "JSBSim: %s", text)
-
-    backend = _Backend()
-    jsbsim.set_logger(backend)
-    _LOGGER.append(backend)
-
-
-def open_aircraft(folder):
-    """A ``jsbsim.FGFDMExec`` with the 737 copy in ``folder`` loaded (engines and systems
-    from the package, read only). JSBSim's messages go to :mod:`logging` (logger
-    ``studies.jsbsim``: warnings as WARNING, the rest as DEBUG) instead of the console;
-    JSBSim's log backend and debug level are process-wide settings of the jsbsim module."""
-    jsbsim = require_jsbsim()
-    root = _package_root(jsbsim)
-    # JSBSim's messages go to logging; its debug level (global) keeps them few
-    _route_jsbsim_log(jsbsim)
-    jsbsim.FGJSBBase().debug_lvl = 0
-    fdm = jsbsim.FGFDMExec(str(folder), None)
-    fdm.set_debug_level(0)
-    fdm.set_engine_path(str(root / "engine"))
-    fdm.set_systems_path(str(root / "systems"))
-    if not fdm.load_model(AIRCRAFT):
-        raise StudyError(f"JSBSim could not load the {AIRCRAFT} copy in {folder}")
-    return fdm
-
 
 # ----------------------------------------------------------------------------------------
 # the approach autopilot
@@ -572,6 +123,7 @@ class JSBSimTrim:
     gamma_air : float [rad], air-relative flight-path angle (positive climbing)
     throttle : float [-], throttle position (0..1)
     elevator : float [-], elevator position as a fraction of its travel
+    aileron : float [-], JSBSim's trimmed aileron command (-1..1)
     wind_e : (3,) array [m/s], the wind at the start point (NED)
     """
 
@@ -582,6 +134,7 @@ class JSBSimTrim:
     gamma_air: float
     throttle: float
     elevator: float
+    aileron: float
     wind_e: np.ndarray
 
     def __post_init__(self):
@@ -813,12 +366,15 @@ def _trim(fdm, jsbsim, path, wind_e: np.ndarray, airspeed: float, reference: str
         gamma_air=gamma_air,
         throttle=fdm["fcs/throttle-pos-norm"],
         elevator=fdm["fcs/elevator-pos-norm"],
+        aileron=fdm["fcs/aileron-cmd-norm"],
         wind_e=wind_e,
     )
 
 
 @functools.cache
-def _default_coefficients() -> AeroCoefficients:
+def default_coefficients() -> AeroCoefficients:
+    """The twin-jet's lattice coefficients at 3 deg (computed once per process): the
+    gradient loads of :func:`fly_approach` when no coefficients are given."""
     from aero.aircraft import load_aircraft
     from aero.solver import compute_coefficients
 
@@ -866,7 +422,7 @@ class _Autopilot:
         d_v = V - self.trim.airspeed
         self.integral = min(max(self.integral + d_v * self.dt, -50.0), 50.0)
         throttle = self.trim.throttle - g.k_v * d_v - g.k_vi * self.integral
-        aileron = g.k_phi * (phi_cmd - phi) - g.k_p * p
+        aileron = self.trim.aileron + g.k_phi * (phi_cmd - phi) - g.k_p * p
         clip = lambda x, lo=-1.0: min(max(x, lo), 1.0)  # noqa: E731
         return clip(elevator), clip(aileron), clip(throttle, 0.0)
 
@@ -951,7 +507,7 @@ def fly_approach(
         )
     gains = ApproachAutopilot() if autopilot is None else autopilot
     if gradient_terms and coefficients is None:
-        coefficients = _default_coefficients()
+        coefficients = default_coefficients()
     dt = 1.0 / rate_hz
     n = int(round(duration * rate_hz)) + 1
 
@@ -990,7 +546,7 @@ def fly_approach(
             pos[2] = -x[2] * FT
             phi, theta, psi, V, alpha, beta = x[3], x[4], x[5], x[6] * FT, x[7], x[8]
             vel = np.array(x[12:15]) * FT
-            where = f"at t = {t:.2f} s, position {np.round(pos, 1).tolist()} m (NED)"
+            where = _Where(t, pos)
             if pos[2] > 0.0 or x[20] > 0.5:
                 stop = f"the airplane reached the ground {where}"
                 break
@@ -1047,6 +603,16 @@ def fly_approach(
     return run
 
 
+class _Where:
+    """'at t = ..., position ...' for a stop message, formatted only when one is made."""
+
+    def __init__(self, t: float, pos: np.ndarray):
+        self.t, self.pos = t, pos
+
+    def __format__(self, spec: str) -> str:
+        return f"at t = {self.t:.2f} s, position {np.round(self.pos, 1).tolist()} m (NED)"
+
+
 class _Recorder:
     """Preallocated time histories filled step by step."""
 
@@ -1097,70 +663,3 @@ class _Recorder:
 
     def result(self, **extra) -> JSBSimRun:
         return JSBSimRun(**{name: v[: self.k] for name, v in self.a.items()}, **extra)
-
-
-# ----------------------------------------------------------------------------------------
-# the exported file, checked in JSBSim
-
-#: Largest relative load error the export check accepts (double-precision rounding of
-#: the same sums; observed about 1e-15).
-CHECK_TOLERANCE = 1e-12
-
-
-@dataclass(frozen=True)
-class SystemFileCheck:
-    """The exported file flown in JSBSim against the project's increments.
-
-    Attributes
-    ----------
-    n_conditions : int, random (gradient, alpha, beta, airspeed) conditions
-    max_relative_error : float, largest |JSBSim - project| / largest load, over all six
-        loads and conditions
-    """
-
-    n_conditions: int
-    max_relative_error: float
-
-
-def check_system_file(
-    text: str, coefficients: AeroCoefficients, *, n_conditions: int = 20, seed: int = 0
-) -> SystemFileCheck:
-    """Load ``text`` into JSBSim's 737 copy and compare its loads with Eq. 11.
-
-    Random gradient tensors (N(0, 0.05) 1/s per component), alpha in -4..14 deg, beta in
-    -8..8 deg and airspeed 120..250 kt; at each, JSBSim's loads (:data:`LOAD_PROPERTIES`)
-    are compared with ``q S l`` times :meth:`AeroCoefficients.increments` at JSBSim's own
-    alpha, airspeed and dynamic pressure.
-
-    Raises
-    ------
-    aero.errors.StudyError
-        JSBSim missing (names the extra) or the file not loadable.
-    """
-    require_jsbsim()
-    rng = np.random.default_rng(seed)
-    ref = coefficients.reference
-    lengths = np.r_[np.ones(3), ref.row_lengths[3:] / FT]
-    worst = 0.0
-    with tempfile.TemporaryDirectory(prefix="windshear-jsbsim-") as folder:
-        write_aircraft(folder, system_file="windshear", loads_from_system=True)
-        (Path(folder) / "aircraft" / AIRCRAFT / "windshear.xml").write_text(text, "utf-8")
-        fdm = open_aircraft(folder)
-        for _ in range(n_conditions):
-            G = rng.normal(scale=0.05, size=(3, 3))
-            fdm["ic/h-agl-ft"] = 1500.0
-            fdm["ic/vt-kts"] = rng.uniform(120.0, 250.0)
-            fdm["ic/alpha-deg"] = rng.uniform(-4.0, 14.0)
-            fdm["ic/beta-deg"] = rng.uniform(-8.0, 8.0)
-            fdm.run_ic()
-            for name, g in zip(GRADIENT_PROPERTIES, G.reshape(9), strict=True):
-                fdm[name] = float(g)
-            fdm.suspend_integration()
-            fdm.run()
-            fdm.run()
-            fdm.resume_integration()
-            inc = coefficients.increments(G, fdm["velocities/vt-fps"] * FT, fdm["aero/alpha-rad"])
-            expected = fdm["aero/qbar-psf"] * ref.S / FT**2 * inc * lengths
-            got = np.array([fdm[p] for p in LOAD_PROPERTIES])
-            worst = max(worst, float(np.abs(got - expected).max() / np.abs(expected).max()))
-    return SystemFileCheck(n_conditions=n_conditions, max_relative_error=worst)
