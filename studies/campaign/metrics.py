@@ -104,6 +104,33 @@ class CaseRun:
         )
 
     @functools.cached_property
+    def simulation(self):
+        """:class:`studies.simulation.RunSummary` of the closed-loop flight of the case.
+
+        As ``windshear simulate``: the aircraft trimmed on the 3 deg, 140 kt approach in the
+        case's wind over the preset's window, the LQR tracker, RK4 at 100 Hz, the case's
+        ``simulation_terms``. A run that leaves the model's validity stops there: its
+        summary has ``completed = False`` and the peaks up to then.
+        """
+        from studies.simulation import SimulationError, setup_approach, simulate
+
+        start, end = self.setup.preset.window
+        approach = setup_approach(
+            wind=self.setup.field,
+            crossing_height=self.setup.crossing_height,
+            aircraft=self.setup.aircraft,
+            lateral_offset=self.setup.lateral_offset,
+            start=start,
+            end=end,
+            name=self.setup.preset.name,
+        )
+        try:
+            result = simulate(approach, terms=self.setup.simulation_terms)
+        except SimulationError as exc:
+            result = exc.result
+        return result.summary()
+
+    @functools.cached_property
     def allocation(self):
         """:class:`studies.allocation.Allocation`, LP stage only (``t`` is the same)."""
         from studies.allocation import allocate
@@ -282,6 +309,61 @@ METRICS = METRICS + (
     ),
 )
 
+
+def _simulation(name: str, unit: str, description: str, fn) -> Metric:
+    return Metric(name, unit, description, fn, default=False)
+
+
+def _surface_fraction(run: CaseRun) -> float:
+    s = run.simulation
+    return max(
+        f for c, f in zip(s.controls, s.peak_control_fraction, strict=True) if c != "throttle"
+    )
+
+
+#: Simulation metrics (issue 9's engine, :mod:`studies.simulation`), recorded when asked
+#: for (about 0.4 s a case once the kernel is compiled in the worker).
+METRICS = METRICS + (
+    _simulation(
+        "sim_peak_bank",
+        "rad",
+        "largest |phi| of the simulated flight",
+        lambda run: run.simulation.peak_bank,
+    ),
+    _simulation(
+        "sim_peak_sideslip",
+        "rad",
+        "largest |beta| of the simulated flight",
+        lambda run: run.simulation.peak_sideslip,
+    ),
+    _simulation(
+        "sim_peak_glide_path_deviation",
+        "m",
+        "largest |height above the glide path| of the simulated flight",
+        lambda run: run.simulation.peak_glide_path_deviation,
+    ),
+    _simulation(
+        "sim_min_airspeed",
+        "m/s",
+        "lowest true airspeed of the simulated flight",
+        lambda run: run.simulation.min_airspeed,
+    ),
+    _simulation(
+        "sim_peak_control_fraction",
+        "-",
+        "largest |fraction of travel| of any surface (aileron, elevator, rudder) in "
+        "the simulated flight",
+        _surface_fraction,
+    ),
+    _simulation(
+        "sim_completed",
+        "-",
+        "1 if the simulation flew the whole window, 0 if it left the model's "
+        "validity (its peaks are then those up to that moment)",
+        lambda run: 1.0 if run.simulation.completed else 0.0,
+    ),
+)
+
 #: Metric names in registry order.
 METRIC_NAMES: tuple[str, ...] = tuple(m.name for m in METRICS)
 
@@ -306,9 +388,7 @@ class PendingMetric:
 
 #: Metrics the issue asks for that no engine on this branch computes yet.
 PENDING: tuple[PendingMetric, ...] = (
-    PendingMetric("peak_bank", "the six-degree-of-freedom simulation (issue 9)"),
-    PendingMetric("peak_glide_path_deviation", "the six-degree-of-freedom simulation (issue 9)"),
-    PendingMetric("peak_control_fraction", "the six-degree-of-freedom simulation (issue 9)"),
+    PendingMetric("ocp_peak_fraction", "the CasADi optimal-control authority (issue 9, item 4)"),
 )
 
 

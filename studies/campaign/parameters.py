@@ -62,6 +62,7 @@ class CaseSetup:
     lateral_offset: float
     aircraft: str
     lateral_model: str = "consistent"
+    simulation_terms: str = "full"
 
 
 @dataclass(frozen=True)
@@ -244,6 +245,12 @@ def _apply_translation_direction(setup: CaseSetup, value: float) -> CaseSetup:
     return dataclasses.replace(setup, field=moved)
 
 
+def _term_sets() -> tuple[str, ...]:
+    from lateral.rigid_body import TERM_SETS
+
+    return tuple(TERM_SETS)
+
+
 def _apply_preset(setup: CaseSetup, value: str) -> CaseSetup:
     p = _preset(value)
     return dataclasses.replace(setup, preset=p, field=p.field, crossing_height=p.crossing_height)
@@ -270,6 +277,14 @@ PARAMETERS: tuple[Parameter, ...] = (
         apply=lambda s, v: dataclasses.replace(s, lateral_model=v),
         choices=_lateral_models,
         configuration=True,
+    ),
+    Parameter(
+        "simulation_terms",
+        "",
+        "shear terms of the simulation metrics (lateral.rigid_body.TERM_SETS)",
+        "full",
+        apply=lambda s, v: dataclasses.replace(s, simulation_terms=v),
+        choices=_term_sets,
     ),
     Parameter(
         "preset",

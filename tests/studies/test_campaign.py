@@ -55,7 +55,7 @@ def spec_dict(**campaign):
         (lambda d: d["campaign"].update(chunk_size=0), "chunk_size must be >= 1"),
         (lambda d: d["campaign"].update(design="sobol"), "unknown design 'sobol'"),
         (lambda d: d["campaign"].pop("seed"), "needs a seed"),
-        (lambda d: d["campaign"].update(metrics=["peak_bank"]), "not available yet"),
+        (lambda d: d["campaign"].update(metrics=["ocp_peak_fraction"]), "not available yet"),
         (lambda d: d["campaign"].update(metrics=["peak_fun"]), "unknown metric 'peak_fun'"),
         (
             lambda d: d["parameters"].update(aircraft={"values": ["concorde"]}),
@@ -539,3 +539,40 @@ def test_an_airplane_that_cannot_be_built_stops_before_anything_is_written(tmp_p
         run_campaign(parse_spec(d), tmp_path / "s.zarr", serial=True, progress=False)
     assert "\n" not in str(info.value)
     assert not (tmp_path / "s.zarr").exists()
+
+
+# ---------------------------------------------------------------------------------------
+# simulation metrics (studies.simulation, issue 9's engine)
+
+
+@pytest.mark.slow
+def test_simulation_metrics_equal_the_simulation_of_the_case(tmp_path):
+    # contract: the campaign's numbers are windshear simulate's for the same wind, path
+    # and terms (RK4 at 100 Hz, deterministic: exactly equal)
+    from aero.wind import get_preset
+    from studies.simulation import setup_approach, simulate
+
+    names = ["sim_peak_bank", "sim_peak_glide_path_deviation", "sim_min_airspeed", "sim_completed"]
+    d = {
+        "campaign": {"design": "grid", "spacing_m": 200.0, "chunk_size": 1, "metrics": names},
+        "lattice": dict(LATTICE),
+        "parameters": {
+            "aircraft": {"value": "twin-jet-landing"},
+            "lateral_offset_m": {"value": 200.0},
+            "simulation_terms": {"value": "paper"},
+        },
+    }
+    run_campaign(parse_spec(d), tmp_path / "s.zarr", serial=True, progress=False)
+    ds = open_results(tmp_path / "s.zarr")
+    p = get_preset("vicroy")
+    approach = setup_approach(
+        wind=p.field,
+        crossing_height=p.crossing_height,
+        lateral_offset=200.0,
+        start=-3000.0,
+        end=3000.0,
+        name="vicroy",
+    )
+    s = simulate(approach, terms="paper").summary()
+    want = [s.peak_bank, s.peak_glide_path_deviation, s.min_airspeed, 1.0 if s.completed else 0.0]
+    assert [ds[n].values[0] for n in names] == want

@@ -81,7 +81,7 @@ def test_json_carries_the_interface_fields(tmp_path, capsys):
     # worst cases: the largest allocation fractions, largest first
     frac = ds.peak_allocation_fraction.values
     assert [w["index"] for w in doc["worst_cases"]] == list(np.argsort(-frac)[:5])
-    assert {p["name"] for p in doc["pending"]} >= {"peak_bank", "peak_control_fraction"}
+    assert {p["name"] for p in doc["pending"]} == {"ocp_peak_fraction"}
     # a second run resumes: nothing left to compute
     again = run_json(capsys, spec, "--out", tmp_path / "s.zarr", "--serial")
     assert again["n_computed"] == 0 and again["summary"] == doc["summary"]
