@@ -12,6 +12,7 @@ it does not, and "qualitative" when the paper gives no number to compare with.
 
 from __future__ import annotations
 
+from studies.report.campaign import study_campaign
 from studies.report.coefficients import study_coefficients, study_lifting_line
 from studies.report.dynamics import study_dynamics
 from studies.report.encounter import study_encounter, study_encounter_fin
@@ -24,4 +25,5 @@ STUDIES = (
     ("encounter_fin", study_encounter_fin),
     ("lateral", study_lateral),
     ("dynamics", study_dynamics),
+    ("campaign", study_campaign),
 )
