@@ -672,8 +672,10 @@ def decode_avl(data: bytes, *, path: str | None = None) -> str:
 
 
 def _num(value: float) -> str:
-    """Shortest text that reads back to the same float."""
-    return repr(float(value))
+    """Shortest text that reads back to the same float (-0.0 written as 0.0: a file says
+    nothing by a signed zero, and an incidence that underflows to -0.0 rad would otherwise
+    read back as +0.0 - found by the long fuzzing profile)."""
+    return repr(float(value) + 0.0)
 
 
 def format_avl(aircraft: Aircraft, *, length_unit: float = 1.0) -> str:

@@ -169,3 +169,15 @@ def test_found_by_the_long_profile_a_coordinate_of_1e308():
     text = TEXTS[2].replace("SECTION\n0.0   0.0   0.0   7.0", "SECTION\n0.0   1e308   0.0   7.0")
     assert text != TEXTS[2]
     assert check(text) == "error"
+
+
+def test_found_by_the_long_profile_an_incidence_that_underflows():
+    """Ainc -5e-324 deg is -0.0 rad: it was written back as '-0.0' and read as +0.0, so
+    the file did not write back to the same text."""
+    text = TEXTS[0].replace("SECTION\n", "SECTION\n", 1)
+    lines = text.splitlines()
+    i = next(k for k, line in enumerate(lines) if line.startswith("SECTION")) + 1
+    parts = lines[i].split()
+    parts[4] = "-5e-324"
+    lines[i] = " ".join(parts)
+    assert check("\n".join(lines) + "\n") == "ok"
