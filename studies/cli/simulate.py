@@ -28,6 +28,8 @@ SIMULATORS = ("own", "jsbsim")
 
 def register(subparsers) -> None:
     """Add the ``simulate`` sub-command to the `windshear` parser."""
+    from aero.aircraft import AIRCRAFT_NAMES
+    from aero.wind import PRESETS
     from lateral.rigid_body import TERM_SETS
 
     p = subparsers.add_parser(
@@ -40,7 +42,9 @@ def register(subparsers) -> None:
             "the c.g.; compare the term sets."
         ),
     )
-    p.add_argument("--preset", default=None, help="wind preset (default: vicroy)")
+    p.add_argument(
+        "--preset", default=None, help=f"wind preset: {', '.join(PRESETS)} (default: vicroy)"
+    )
     p.add_argument(
         "--wind",
         type=Path,
@@ -58,8 +62,8 @@ def register(subparsers) -> None:
     p.add_argument(
         "--aircraft",
         default="twin-jet-landing",
-        help="lattice configuration with flaps, elevator, aileron and rudder "
-        "(default: twin-jet-landing)",
+        help="lattice configuration with flaps, elevator, aileron and rudder, one of "
+        f"{', '.join(AIRCRAFT_NAMES)} (default: twin-jet-landing)",
     )
     p.add_argument(
         "--lateral-offset",
