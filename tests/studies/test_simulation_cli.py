@@ -111,3 +111,39 @@ def test_optimal_without_studies_ocp(capsys, monkeypatch):
     monkeypatch.delitem(sys.modules, "studies.ocp", raising=False)
     code, _, err = _run(capsys, "--duration", "1", "--terms", "none", "--optimal")
     assert code == 2 and "studies.ocp" in err
+
+
+def test_gridded_wind_file(capsys, tmp_path):
+    """A gridded uniform crosswind: the airplane crabs and holds the track (no shear)."""
+    import numpy as np
+
+    x = np.linspace(-3500.0, 3500.0, 8)
+    y = np.linspace(-500.0, 500.0, 3)
+    z = np.linspace(-900.0, -100.0, 3)
+    shape = (x.size, y.size, z.size)
+    path = tmp_path / "cross.npz"
+    np.savez(path, x=x, y=y, z=z, U=np.zeros(shape), V=np.full(shape, 8.0), W=np.zeros(shape))
+    code, out, err = _run(
+        capsys, "--wind", str(path), "--crossing-height", "512", "--terms", "none", "paper",
+        "--duration", "3", "--json",
+    )  # fmt: skip
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["preset"] == str(path)
+    # crab angle of an 8 m/s crosswind at 140 kt: asin(8 / 72.02) on the ground track
+    assert doc["trim"]["crab_deg"] == pytest.approx(-6.38, abs=0.01)
+    for r in doc["runs"]:
+        assert r["peak_cross_track_deviation_m"] < 1e-6  # trimmed crab: no drift
+        assert r["peak_bank_deg"] < 1e-6
+
+
+def test_jsbsim_simulator(capsys):
+    code, out, err = _run(
+        capsys, "--simulator", "jsbsim", "--terms", "none", "full", "--duration", "3", "--json"
+    )
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["simulator"] == "jsbsim" and [r["terms"] for r in doc["runs"]] == ["none", "full"]
+    assert set(doc["runs"][0]["peak_control_fraction"]) == {
+        "aileron", "elevator", "rudder", "throttle",
+    }  # fmt: skip
