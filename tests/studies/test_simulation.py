@@ -129,10 +129,11 @@ def test_numerical_linearisation_of_the_simulator_equals_state_space(calm, terms
         up[j] += h
         um[j] -= h
         B[:, j] = (f(x0, up) - f(x0, um)) / (2 * h)
-    # central differences: truncation ~h^2 |f'''| and round-off ~1e-16 |f| / h; 1e-7 of the
-    # largest entry of each matrix covers both
-    np.testing.assert_allclose(A, sys.A, rtol=0, atol=1e-7 * np.abs(sys.A).max())
-    np.testing.assert_allclose(B, sys.B, rtol=0, atol=1e-7 * np.abs(sys.B).max())
+    # central differences at h = 1e-5 (x V for velocities): truncation ~h^2 = 1e-10 and
+    # round-off ~1e-16 / h = 1e-11 of the largest entry; 1e-9 of it covers both (measured
+    # 2e-12)
+    np.testing.assert_allclose(A, sys.A, rtol=0, atol=1e-9 * np.abs(sys.A).max())
+    np.testing.assert_allclose(B, sys.B, rtol=0, atol=1e-9 * np.abs(sys.B).max())
 
 
 def test_small_disturbance_follows_the_linear_response(calm, fcs):
