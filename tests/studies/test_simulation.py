@@ -303,3 +303,16 @@ def test_result_is_frozen(calm, fcs):
         r.dt = 1.0
     with pytest.raises(ValueError):
         r.state[0, 0] = 1.0
+
+
+@pytest.mark.skipif(not kernel.HAVE_NUMBA, reason="numba absent: the plain path is the only one")
+def test_plain_python_kernel_equals_compiled(calm):
+    """Without numba the kernel runs as plain Python: the same code, the same numbers."""
+    packed = kernel.pack_body(calm.body_for("full"))
+    rng = np.random.default_rng(3)
+    for x, s in _random_cases(rng, n=5):
+        args = (x, np.array(calm.inputs0), s.vel_e, s.grad_e, s.rate_e, *packed)
+        compiled = kernel.plant_derivative(*args)
+        plain = kernel.plant_derivative.py_func(*args)
+        # same operations; the compiler may contract a*b+c into one rounding (FMA)
+        np.testing.assert_allclose(compiled, plain, rtol=1e-13, atol=1e-13)
