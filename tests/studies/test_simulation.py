@@ -129,10 +129,11 @@ def test_numerical_linearisation_of_the_simulator_equals_state_space(calm, terms
         up[j] += h
         um[j] -= h
         B[:, j] = (f(x0, up) - f(x0, um)) / (2 * h)
-    # central differences: truncation ~h^2 |f'''| and round-off ~1e-16 |f| / h; 1e-7 of the
-    # largest entry of each matrix covers both
-    np.testing.assert_allclose(A, sys.A, rtol=0, atol=1e-7 * np.abs(sys.A).max())
-    np.testing.assert_allclose(B, sys.B, rtol=0, atol=1e-7 * np.abs(sys.B).max())
+    # central differences at h = 1e-5 (x V for velocities): truncation ~h^2 = 1e-10 and
+    # round-off ~1e-16 / h = 1e-11 of the largest entry; 1e-9 of it covers both (measured
+    # 2e-12)
+    np.testing.assert_allclose(A, sys.A, rtol=0, atol=1e-9 * np.abs(sys.A).max())
+    np.testing.assert_allclose(B, sys.B, rtol=0, atol=1e-9 * np.abs(sys.B).max())
 
 
 def test_small_disturbance_follows_the_linear_response(calm, fcs):
@@ -302,3 +303,16 @@ def test_result_is_frozen(calm, fcs):
         r.dt = 1.0
     with pytest.raises(ValueError):
         r.state[0, 0] = 1.0
+
+
+@pytest.mark.skipif(not kernel.HAVE_NUMBA, reason="numba absent: the plain path is the only one")
+def test_plain_python_kernel_equals_compiled(calm):
+    """Without numba the kernel runs as plain Python: the same code, the same numbers."""
+    packed = kernel.pack_body(calm.body_for("full"))
+    rng = np.random.default_rng(3)
+    for x, s in _random_cases(rng, n=5):
+        args = (x, np.array(calm.inputs0), s.vel_e, s.grad_e, s.rate_e, *packed)
+        compiled = kernel.plant_derivative(*args)
+        plain = kernel.plant_derivative.py_func(*args)
+        # same operations; the compiler may contract a*b+c into one rounding (FMA)
+        np.testing.assert_allclose(compiled, plain, rtol=1e-13, atol=1e-13)
