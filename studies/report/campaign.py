@@ -1,9 +1,10 @@
 """Appendix: a worked campaign (issue "campaigns"), small enough for the report's budget.
 
 A Latin hypercube over the crossing height and the track offset, for two microbursts (the
-axisymmetric vicroy surrogate and the elliptical cell) and the paper's configuration, run serially into a Zarr store in a temporary folder
-(the full campaign machinery: spec, design, chunks, store, summary). The user guide and
-``docs/campaigns.md`` document the command and a larger campaign with its run time.
+axisymmetric vicroy surrogate and the elliptical cell) and the paper's configuration, run
+serially into a Zarr store in a temporary folder (the full campaign machinery: spec,
+design, chunks, store, summary). The user guide and ``docs/campaigns.md`` document the
+command and a larger campaign with its run time.
 """
 
 from __future__ import annotations
