@@ -17,6 +17,7 @@ from studies.report.coefficients import study_coefficients, study_lifting_line
 from studies.report.dynamics import study_dynamics
 from studies.report.encounter import study_encounter, study_encounter_fin
 from studies.report.lateral import study_lateral
+from studies.report.simulation import study_simulation
 
 STUDIES = (
     ("coefficients", study_coefficients),
@@ -25,5 +26,6 @@ STUDIES = (
     ("encounter_fin", study_encounter_fin),
     ("lateral", study_lateral),
     ("dynamics", study_dynamics),
+    ("simulation", study_simulation),
     ("campaign", study_campaign),
 )
