@@ -33,6 +33,58 @@ def _fmt(run: dict) -> str:
     )
 
 
+def _jsbsim_row(preset: str, offset: float, own_rows: list) -> Comparison:
+    """JSBSim's 737 with its own autopilot on the same off-axis track, without and with the
+    gradient loads, beside this project's runs (the optional jsbsim extra)."""
+    item = f"Simulation ({preset}, {offset:.0f} m off the axis): JSBSim's 737 beside ours"
+    try:
+        import jsbsim  # noqa: F401
+    except ImportError:
+        return Comparison(
+            item,
+            "(beyond the paper)",
+            "JSBSim not installed: pip install 'windshear[jsbsim]'",
+            math.nan,
+            "n/a",
+            "qualitative",
+            "optional",
+        )
+    from aero.wind import get_preset
+    from lateral.airplane import consistent_airplane
+    from studies.encounter import GlidePath
+    from studies.jsbsim.flight import CONTROL_NAMES, fly_approach
+
+    wind = get_preset(preset)
+    path = GlidePath(crossing_height=wind.crossing_height, lateral_offset=offset)
+    out = []
+    for g in (False, True):
+        run = fly_approach(
+            wind.field, path=path, coefficients=consistent_airplane().coefficients, gradient_terms=g
+        )
+        frac = dict(zip(CONTROL_NAMES, np.abs(run.controls).max(axis=0), strict=True))
+        out.append((np.degrees(np.abs(run.phi).max()), frac["aileron"]))
+    ours = [r for r in own_rows if r[0] == offset]
+    bank_i, ail_i = 2, 2 + len(FIGURES)
+    return Comparison(
+        item,
+        "(beyond the paper)",
+        f"JSBSim without / with the gradient loads: peak bank {out[0][0]:.2f} / {out[1][0]:.2f} "
+        f"deg, aileron {out[0][1]:.3f} / {out[1][1]:.3f} of travel; this project (none / "
+        f"aero): bank {ours[0][bank_i]:.2f} / {ours[-1][bank_i]:.2f} deg, aileron "
+        f"{ours[0][ail_i]:.3f} / {ours[-1][ail_i]:.3f}",
+        out[1][1],
+        f"aileron with/without: JSBSim x{out[1][1] / max(out[0][1], 1e-12):.1f}, ours "
+        f"x{ours[-1][ail_i] / max(ours[0][ail_i], 1e-12):.1f}",
+        "qualitative",
+        "both say the gradient loads raise the aileron demand off the axis; the sizes differ "
+        "with the airplane and the autopilot: JSBSim's 737-300 model (48.5 t, its own "
+        "aerodynamic tables, standard atmosphere, round rotating earth, a classical autopilot "
+        "of the harness) against the consistent twin-jet (38.6 t, lattice derivatives, LQR); "
+        "the gradient loads in JSBSim are this project's shear coefficients through external "
+        "reactions",
+    )
+
+
 def study_simulation(options, shared: dict) -> StudyOutput:
     """The closed-loop encounter for each term set on two tracks (see module docstring)."""
     from studies.report.figures.simulation import figure_controls, figure_path
@@ -90,6 +142,7 @@ def study_simulation(options, shared: dict) -> StudyOutput:
                 "fraction of its travel for each term set.",
             )
         )
+    comps.append(_jsbsim_row(options.preset, OFFSETS_M[-1], rows))
     return StudyOutput(
         title="Flying the encounter (six degrees of freedom, autopilot)",
         text=(
