@@ -1,0 +1,863 @@
+"""The control authority a microburst encounter needs: an optimal-control problem (CasADi).
+
+Stage: an airplane (:class:`lateral.rigid_body.RigidBody`), a wind field and a glide path
+-> the smallest peak control fraction with which the airplane stays within stated
+glide-path and bank tolerances through the encounter (:class:`AuthorityOcp`).
+
+The problem (direct multiple shooting, IPOPT through CasADi)::
+
+    minimise    t  (+ a small smoothing term, below)
+    over        x_k (12 states at each node), u_k (aileron, elevator, rudder, thrust at
+                each node, linear between nodes), t
+    subject to  x_{k+1} = RK4 of the 6-DOF equations over [t_k, t_{k+1}] (M steps)
+                x_0 = the calm-air trim on the glide path at the window start
+                delta_i,k - delta_i,trim <= t upper_i,  >= t lower_i  (every surface, node)
+                0 <= t <= 1                                (within full travel)
+                |h_k - h_gp(x_n,k)| <= dh_max,  |y_k - y_track| <= dy_max,  |phi_k| <= phi_max
+                |alpha_k - alpha_0| <= ALPHA_RANGE, |beta_k| <= BETA_RANGE (model validity)
+                |u_k+1 - u_k| / dt <= rates,  0 <= thrust <= THRUST_MAX
+
+The fractions are measured from the trim deflections: the travel the encounter needs
+beyond what the steady approach already uses, comparable with the static measures of
+:mod:`studies.allocation` (which allocate the gradient increments alone).
+
+The equations are written a second time, symbolically (:func:`casadi_state_derivative`),
+from the same :class:`~lateral.rigid_body.AeroModel` numbers; the tests check them equal
+to :func:`lateral.rigid_body.state_derivative` to round-off.
+
+Wind along the path: the field is evaluated (velocity, gradient, local rate) on a
+reference trajectory at every Runge-Kutta stage time, and the OCP uses
+``W(x) ~ W(x_ref(t)) + G(t) (x - x_ref(t))`` with the gradient ``G(t)`` of the reference
+(first order in the deviation from it). The reference is first the warm start, then the
+OCP's own solution (``relinearisations`` further solves); after the last one the optimum
+is re-checked by integrating the numpy model in the exact field with the OCP's controls
+(:class:`Recheck`).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time as _time
+from dataclasses import dataclass
+
+import casadi
+import numpy as np
+
+from aero.checks import frozen_array
+from aero.errors import StudyError, WindshearError
+from lateral.rigid_body import (
+    STATES,
+    RigidBody,
+    WindSample,
+    check_terms,
+    state_derivative,
+    trim,
+)
+
+log = logging.getLogger(__name__)
+
+KT = 1852.0 / 3600.0
+#: Surfaces of the peak fraction, in the order of the OCP's controls (then the thrust).
+SURFACES: tuple[str, ...] = ("aileron", "elevator", "rudder")
+#: Largest thrust of the two engines [N]: two JT8D-class engines of 14,000 lbf [R].
+THRUST_MAX = 2.0 * 14000.0 * 4.4482216152605
+#: Thrust rate limit [N/s]: idle to full in about 6 s [A] (a jet's spool-up time).
+THRUST_RATE = THRUST_MAX / 6.0
+#: Surface rate limit [rad/s], every surface [A] (typical transport actuators, 40 deg/s).
+SURFACE_RATE = math.radians(40.0)
+#: Model validity: |alpha - alpha0| and |beta| within these [rad] (the linear aerodynamics
+#: about the trimmed lattice solution is not trusted beyond about 10 deg) [A].
+ALPHA_RANGE = math.radians(10.0)
+BETA_RANGE = math.radians(10.0)
+#: Weight of the smoothing term ``sum (du / travel)^2`` against ``t``: small, so that the
+#: peak fraction is changed by well under 1e-3 (the epigraph has many optima; without it
+#: the controls chatter between them).
+SMOOTHING = 1e-4
+#: State scales of the NLP variables (x = x_ref + scale z).
+_SCALE = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05])
+
+
+# --------------------------------------------------------------------------- tolerances
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """What the flight must hold through the encounter [A].
+
+    Attributes
+    ----------
+    glide_path : float [m], default 15
+        Largest height deviation from the glide path at the same along-track position
+        (about one dot of glide-slope deviation at 1-2 km from the threshold).
+    track : float [m], default 30
+        Largest lateral deviation from the track (localizer).
+    bank : float [rad], default 10 deg
+        Largest bank angle.
+    """
+
+    glide_path: float = 15.0
+    track: float = 30.0
+    bank: float = math.radians(10.0)
+
+    def __post_init__(self):
+        for name, unit in (("glide_path", "m"), ("track", "m"), ("bank", "rad")):
+            value = float(getattr(self, name))
+            if not math.isfinite(value) or value <= 0.0:
+                raise StudyError(f"tolerance {name} must be > 0 {unit}, got {value} {unit}")
+            object.__setattr__(self, name, value)
+
+
+# --------------------------------------------------------------------------- the equations
+
+
+def _rot(axis: int, angle):
+    """Elementary frame rotation (coordinates in the rotated frame) about ``axis``."""
+    c, s = casadi.cos(angle), casadi.sin(angle)
+    if axis == 0:
+        return casadi.vertcat(
+            casadi.horzcat(1, 0, 0), casadi.horzcat(0, c, s), casadi.horzcat(0, -s, c)
+        )
+    if axis == 1:
+        return casadi.vertcat(
+            casadi.horzcat(c, 0, -s), casadi.horzcat(0, 1, 0), casadi.horzcat(s, 0, c)
+        )
+    return casadi.vertcat(
+        casadi.horzcat(c, s, 0), casadi.horzcat(-s, c, 0), casadi.horzcat(0, 0, 1)
+    )
+
+
+def casadi_state_derivative(body: RigidBody, x, u_in, wind_vel, grad, rate):
+    """The 6-DOF equations of :mod:`lateral.rigid_body`, written again in CasADi symbols.
+
+    An independent implementation (the direction cosines as a product of three elementary
+    rotations, the forces resolved from lift and drag with sines and cosines, the Euler
+    kinematics from the inverse of the body-rate map solved symbolically): equal to
+    :func:`lateral.rigid_body.state_derivative` to round-off.
+
+    Parameters
+    ----------
+    body : RigidBody
+    x : (12,) casadi expression, the state (:data:`lateral.rigid_body.STATES`)
+    u_in : (n_controls + 1,) casadi expression, controls [rad] then thrust [N]
+    wind_vel, rate : (3,) wind [m/s] and its local rate [m/s^2] at the c.g., NED
+    grad : (3, 3) gradient ``dU_i/dX_j`` [1/s], NED
+
+    Returns
+    -------
+    (12,) casadi expression
+    """
+    a = body.aero
+    m = body.mass
+    va = x[3:6]
+    om = x[6:9]
+    phi, theta, psi = x[9], x[10], x[11]
+    T = _rot(0, phi) @ _rot(1, theta) @ _rot(2, psi)
+    u, v, w = va[0], va[1], va[2]
+    V = casadi.sqrt(u * u + v * v + w * w)
+    alpha = casadi.atan2(w, u)
+    beta = casadi.asin(v / V)
+    qbar = 0.5 * body.rho * V * V
+    hat = casadi.vertcat(a.b * om[0], a.cbar * om[1], a.b * om[2]) / (2.0 * V)
+    n_ctl = len(a.control_names)
+    c = (
+        casadi.DM(a.base)
+        + casadi.DM(a.alpha_beta[:, 0]) * (alpha - a.alpha0)
+        + casadi.DM(a.alpha_beta[:, 1]) * beta
+        + casadi.DM(a.rates) @ hat
+        + casadi.DM(a.controls) @ u_in[:n_ctl]
+    )
+    rows = body.shear_rows
+    if rows:
+        G_b = T @ grad @ T.T
+        g9 = casadi.reshape(G_b.T, 9, 1)  # row-major vec, as numpy's reshape(9)
+        shear = alpha * casadi.DM(a.shear_C) + casadi.DM(a.shear_D)
+        inc = (shear @ g9) * casadi.DM(a.row_lengths) / (2.0 * V)
+        mask = np.zeros(6)
+        mask[list(rows)] = 1.0
+        c = c + casadi.DM(mask) * inc
+    qs = qbar * a.S
+    lift, drag, side = qs * c[0], qs * c[1], qs * c[2]
+    ca, sa = casadi.cos(alpha), casadi.sin(alpha)
+    F = casadi.vertcat(lift * sa - drag * ca, side, -lift * ca - drag * sa)
+    M = qs * casadi.vertcat(a.b * c[3], a.cbar * c[4], a.b * c[5])
+    V_i = T.T @ va + wind_vel
+    g_b = T @ casadi.DM([0.0, 0.0, body.g])
+    acc = F / m + g_b - casadi.cross(om, va) + casadi.vertcat(u_in[n_ctl] / m, 0, 0)
+    if body.wind_inertia:
+        acc = acc - T @ (grad @ V_i + rate)
+    J = casadi.DM(body.inertia)
+    om_dot = casadi.solve(J, M - casadi.cross(om, J @ om))
+    sf, cf, st, ct = casadi.sin(phi), casadi.cos(phi), casadi.sin(theta), casadi.cos(theta)
+    E = casadi.vertcat(
+        casadi.horzcat(1, 0, -st), casadi.horzcat(0, cf, sf * ct), casadi.horzcat(0, -sf, cf * ct)
+    )
+    euler_dot = casadi.solve(E, om)
+    return casadi.vertcat(V_i, acc, om_dot, euler_dot)
+
+
+# --------------------------------------------------------------------------- the encounter
+
+
+@dataclass(frozen=True)
+class Encounter:
+    """The encounter the OCP flies: body, trim, wind field and glide path.
+
+    Attributes
+    ----------
+    body : RigidBody
+    x0 : (12,) trimmed state at the window start; inputs0 : (n_controls + 1,) trim inputs
+    field : aero.windfield.WindField
+    gamma : float [rad], glide-path angle (positive descending)
+    crossing_height : float [m], glide-path height over the field's origin
+    lateral_offset : float [m], the track's Y
+    duration : float [s]
+    label : str
+    """
+
+    body: RigidBody
+    x0: np.ndarray
+    inputs0: np.ndarray
+    field: object
+    gamma: float
+    crossing_height: float
+    lateral_offset: float
+    duration: float
+    label: str = ""
+
+    def glide_path_error(self, states) -> np.ndarray:
+        """Height above the glide path [m] of states (..., 12)."""
+        s = np.asarray(states)
+        return -s[..., 2] - (self.crossing_height - s[..., 0] * math.tan(self.gamma))
+
+    def wind(self, states, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Wind, gradient and local rate at the c.g. of states (n, 12) at times (n,)."""
+        pts = np.asarray(states)[:, :3]
+        try:
+            vel, grad = self.field.evaluate(pts, t)
+            rate = self.field.time_derivative(pts, t)
+        except WindshearError as exc:
+            raise StudyError(f"the OCP's path leaves the wind field: {exc}") from exc
+        return vel, grad, rate
+
+
+def encounter(
+    body: RigidBody,
+    *,
+    preset: str = "vicroy",
+    airspeed: float = 140.0 * KT,
+    gamma: float = math.radians(3.0),
+    lateral_offset: float = 0.0,
+    start: float | None = None,
+    duration: float | None = None,
+) -> Encounter:
+    """The approach through a wind preset: trim in calm air on the glide path at ``airspeed``
+    [m/s], placed at ``start`` [m] along X (default: the preset's window start), flown for
+    ``duration`` [s] (default: to the window end at the trim's ground speed)."""
+    from aero.wind import get_preset
+
+    try:
+        p = get_preset(preset)
+    except WindshearError as exc:
+        raise StudyError(str(exc)) from exc
+    tr = trim(body, V=airspeed, gamma=-gamma)
+    x_start = p.window[0] if start is None else float(start)
+    ground = airspeed * math.cos(gamma)
+    if duration is None:
+        duration = (p.window[1] - x_start) / ground
+    if not duration > 0.0:
+        raise StudyError(f"duration must be > 0 s, got {duration} s")
+    x0 = tr.x.copy()
+    x0[0], x0[1] = x_start, lateral_offset
+    x0[2] = -(p.crossing_height - x_start * math.tan(gamma))
+    if x0[2] >= 0.0:
+        raise StudyError(f"the glide path starts below the ground at X = {x_start} m")
+    return Encounter(
+        body=body,
+        x0=frozen_array(x0, (12,), "x0", StudyError),
+        inputs0=frozen_array(tr.inputs, (body.n_inputs,), "inputs0", StudyError),
+        field=p.field,
+        gamma=float(gamma),
+        crossing_height=p.crossing_height,
+        lateral_offset=float(lateral_offset),
+        duration=float(duration),
+        label=preset,
+    )
+
+
+# --------------------------------------------------------------------------- warm start
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """States (n, 12) and inputs (n, n_controls + 1) at times (n,) [s]."""
+
+    time: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
+
+    def __post_init__(self):
+        n = np.shape(self.time)[0]
+        object.__setattr__(self, "time", frozen_array(self.time, (n,), "time", StudyError))
+        object.__setattr__(self, "states", frozen_array(self.states, (n, 12), "states", StudyError))
+        m = np.shape(self.inputs)[1]
+        object.__setattr__(self, "inputs", frozen_array(self.inputs, (n, m), "inputs", StudyError))
+
+    def at(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """States and inputs linearly interpolated at times ``t`` (k,)."""
+        t = np.asarray(t, dtype=float)
+        xs = np.stack([np.interp(t, self.time, c) for c in self.states.T], axis=-1)
+        us = np.stack([np.interp(t, self.time, c) for c in self.inputs.T], axis=-1)
+        return xs, us
+
+
+def _numerical_ab(body: RigidBody, x, u):
+    n, m = 12, len(u)
+    A, B = np.empty((n, n)), np.empty((n, m))
+    for j in range(n):
+        h = 1e-6 * max(1.0, abs(x[j]))
+        d = np.zeros(n)
+        d[j] = h
+        A[:, j] = (state_derivative(body, x + d, u) - state_derivative(body, x - d, u)) / (2 * h)
+    for j in range(m):
+        h = 1e-6 * max(1.0, abs(u[j]))
+        d = np.zeros(m)
+        d[j] = h
+        B[:, j] = (state_derivative(body, x, u + d) - state_derivative(body, x, u - d)) / (2 * h)
+    return A, B
+
+
+def _columns(body: RigidBody) -> list[int]:
+    names = body.aero.control_names
+    missing = [s for s in SURFACES if s not in names]
+    if missing:
+        raise StudyError(f"the airplane lacks control(s) {', '.join(missing)}")
+    return [names.index(s) for s in SURFACES] + [body.n_inputs - 1]
+
+
+def stabilized_flight(enc: Encounter, *, dt: float = 0.05) -> Trajectory:
+    """A warm start: the airplane flown through the field by an LQR glide-path, track and
+    attitude holder designed on the numerical linearisation at trim (python-control),
+    fixed-step RK4 of the numpy equations (the surfaces and thrust unlimited).
+
+    The regulated error states are the deviations from the trim of everything but the
+    along-track position, with the height measured from the glide path.
+    """
+    import control
+
+    body = enc.body
+    cols = _columns(body)
+    x0, u0 = np.array(enc.x0), np.array(enc.inputs0)
+    A, B = _numerical_ab(body, x0, u0)
+    tg = math.tan(enc.gamma)
+    # error coordinates e = (y, zeta = z_d + tan(gamma) x_n, u..psi): x_n drops out
+    mx = np.zeros((11, 12))
+    mx[0, 1] = 1.0
+    mx[1, 2], mx[1, 0] = 1.0, tg
+    mx[2:, 3:] = np.eye(9)
+    a_red = mx @ A @ np.linalg.pinv(mx)
+    b_red = (mx @ B)[:, cols]
+    q = np.array([1 / 30.0, 1 / 5.0, 1 / 3.0, 1 / 3.0, 1 / 3.0, 1.0, 1.0, 1.0, 0.3, 0.3, 0.3])
+    r = np.array([1 / 0.2, 1 / 0.2, 1 / 0.2, 1 / 3e4])
+    K, _, _ = control.lqr(a_red, b_red, np.diag(q**2), np.diag(r**2))
+    n = int(math.ceil(enc.duration / dt - 1e-9))
+    times = np.linspace(0.0, enc.duration, n + 1)
+    h = times[1] - times[0]
+    xs = np.empty((n + 1, 12))
+    us = np.empty((n + 1, body.n_inputs))
+    xs[0] = x0
+
+    def ref(t):
+        return x0 + t * state_derivative(body, x0, u0)  # the calm-air steady descent
+
+    def law(t, x):
+        u = u0.copy()
+        u[cols] -= K @ (mx @ (x - ref(t)))
+        return u
+
+    def f(t, x, u):
+        vel, grad, rate = enc.wind(x[None, :], np.array([t]))
+        return state_derivative(body, x, u, WindSample(vel[0], grad[0], rate[0]))
+
+    try:
+        for k in range(n):
+            t, x = times[k], xs[k]
+            u = law(t, x)
+            us[k] = u
+            k1 = f(t, x, u)
+            k2 = f(t + h / 2, x + h / 2 * k1, u)
+            k3 = f(t + h / 2, x + h / 2 * k2, u)
+            k4 = f(t + h, x + h * k3, u)
+            xs[k + 1] = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        us[n] = law(times[n], xs[n])
+    except WindshearError as exc:
+        raise StudyError(f"the warm-start flight failed at t = {times[k]:.1f} s: {exc}") from exc
+    return Trajectory(times, xs, us)
+
+
+# --------------------------------------------------------------------------- the OCP
+
+
+@dataclass(frozen=True)
+class Recheck:
+    """The OCP's controls flown by the numpy model in the exact field (RK4, finer step).
+
+    Attributes
+    ----------
+    max_state_error : (12,) largest |x_numpy - x_ocp| at the nodes, per state
+    peak_glide_path_deviation : float [m]; peak_track_deviation [m]; peak_bank [rad]
+    substeps : int, RK4 steps per OCP interval used here
+    within_tolerances : bool, the three peaks within the tolerances plus ``margin``
+    margin : (3,) allowance [m, m, rad] for the discretisation and the wind linearisation
+    """
+
+    max_state_error: np.ndarray
+    peak_glide_path_deviation: float
+    peak_track_deviation: float
+    peak_bank: float
+    substeps: int
+    within_tolerances: bool
+    margin: np.ndarray
+
+
+@dataclass(frozen=True)
+class AuthorityOcp:
+    """The solved OCP of one term set.
+
+    Attributes
+    ----------
+    terms : str
+    peak_fraction : float, optimal ``t`` (max over surfaces and nodes of the travel fraction)
+    surface_peaks : (3,) peak fraction of aileron, elevator, rudder (:data:`SURFACES`)
+    trajectory : Trajectory at the nodes (inputs in the body's order)
+    solver : str; iterations : int (summed over the solves); solve_time_s : float [s]
+    n_variables, n_constraints : int, size of the NLP
+    n_nodes : int; dt : float [s]; substeps : int (RK4 steps per interval)
+    tolerances : Tolerances
+    recheck : Recheck
+    warm_start_peak_fraction : float, the same measure on the warm start
+    """
+
+    terms: str
+    peak_fraction: float
+    surface_peaks: np.ndarray
+    trajectory: Trajectory
+    solver: str
+    iterations: int
+    solve_time_s: float
+    n_variables: int
+    n_constraints: int
+    n_nodes: int
+    dt: float
+    substeps: int
+    tolerances: Tolerances
+    recheck: Recheck
+    warm_start_peak_fraction: float
+
+
+def _travel():
+    """(lower, upper) travel [rad] of :data:`SURFACES` from the control-power table."""
+    from studies.allocation import control_set
+
+    cs = control_set(None)
+    idx = [cs.index(s) for s in SURFACES]
+    return np.array(cs.lower)[idx], np.array(cs.upper)[idx]
+
+
+def fractions(inputs, trim_inputs, cols, lower, upper) -> np.ndarray:
+    """(n, 3) travel fractions of the surfaces measured from the trim deflections."""
+    d = np.asarray(inputs)[:, cols[:3]] - np.asarray(trim_inputs)[cols[:3]]
+    return np.where(d >= 0.0, d / upper, d / lower)
+
+
+def _stage_times(dt: float, n: int, m: int) -> np.ndarray:
+    """(n, m, 3) times of the RK4 stages (start, middle, end of each step)."""
+    h = dt / m
+    k = np.arange(n)[:, None, None]
+    j = np.arange(m)[None, :, None]
+    return k * dt + j * h + np.array([0.0, 0.5, 1.0]) * h
+
+
+def _interval_function(body: RigidBody, cols, dt: float, m: int):
+    """CasADi function: one interval of M RK4 steps with linear inputs between nodes and
+    the linearised wind (reference positions, wind, gradients and rates at the stages)."""
+    nx, nu = 12, len(cols)
+    x = casadi.SX.sym("x", nx)
+    ua = casadi.SX.sym("ua", nu)
+    ub = casadi.SX.sym("ub", nu)
+    base = casadi.SX.sym("base", body.n_inputs)
+    # per step and stage: reference position (3), wind (3), gradient (9), rate (3)
+    P = casadi.SX.sym("P", 18, 3 * m)
+    h = dt / m
+
+    def inputs(s):
+        full = [base[i] for i in range(body.n_inputs)]
+        for i, c in enumerate(cols):
+            full[c] = ua[i] + s * (ub[i] - ua[i])
+        return casadi.vertcat(*full)
+
+    def f(xx, s, col):
+        pref, wv, gv, rt = P[0:3, col], P[3:6, col], P[6:15, col], P[15:18, col]
+        G = casadi.reshape(gv, 3, 3).T
+        wind = wv + G @ (xx[0:3] - pref)
+        return casadi_state_derivative(body, xx, inputs(s), wind, G, rt)
+
+    xx = x
+    for j in range(m):
+        s0, s1, s2 = j / m, (j + 0.5) / m, (j + 1.0) / m
+        k1 = f(xx, s0, 3 * j)
+        k2 = f(xx + h / 2 * k1, s1, 3 * j + 1)
+        k3 = f(xx + h / 2 * k2, s1, 3 * j + 1)
+        k4 = f(xx + h * k3, s2, 3 * j + 2)
+        xx = xx + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return casadi.Function("interval", [x, ua, ub, base, P], [xx])
+
+
+def _wind_parameters(enc: Encounter, ref: Trajectory, dt: float, n: int, m: int) -> np.ndarray:
+    """(n, 18, 3m) the wind linearisation along ``ref`` at the stage times."""
+    ts = _stage_times(dt, n, m).reshape(-1)
+    xs, _ = ref.at(ts)
+    vel, grad, rate = enc.wind(xs, ts)
+    P = np.concatenate([xs[:, :3], vel, grad.reshape(-1, 9), rate], axis=1)  # (n*m*3, 18)
+    return P.reshape(n, 3 * m, 18).transpose(0, 2, 1)
+
+
+@dataclass(frozen=True)
+class _Nlp:
+    solver: object
+    lbx: np.ndarray
+    ubx: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    n_var: int
+    n_con: int
+    pack: object
+    unpack: object
+
+
+def _build_nlp(enc: Encounter, tol: Tolerances, cols, dt, n, m, lower, upper, options):
+    body = enc.body
+    nx, nu = 12, len(cols)
+    F = _interval_function(body, cols, dt, m).map(n)
+    x_ref = casadi.MX.sym("x_ref", nx, n + 1)
+    p_wind = casadi.MX.sym("p_wind", 18, 3 * m * n)
+    Z = casadi.MX.sym("Z", nx, n + 1)
+    U = casadi.MX.sym("U", nu, n + 1)
+    tt = casadi.MX.sym("t")
+    scale = casadi.DM(_SCALE)
+    X = x_ref + casadi.repmat(scale, 1, n + 1) * Z
+    base = casadi.DM(np.array(enc.inputs0))
+    x_next = F(X[:, :-1], U[:, :-1], U[:, 1:], casadi.repmat(base, 1, n), p_wind)
+    defect = (X[:, 1:] - x_next) / casadi.repmat(scale, 1, n)
+    trim_u = np.array(enc.inputs0)[cols]
+    d = U[:3, :] - casadi.repmat(casadi.DM(trim_u[:3]), 1, n + 1)
+    epi_up = d - tt * casadi.repmat(casadi.DM(upper), 1, n + 1)  # <= 0
+    epi_lo = d - tt * casadi.repmat(casadi.DM(lower), 1, n + 1)  # >= 0
+    rate_lim = np.array([SURFACE_RATE] * 3 + [THRUST_RATE])
+    du = (U[:, 1:] - U[:, :-1]) / casadi.repmat(casadi.DM(rate_lim * dt), 1, n)
+    tg = math.tan(enc.gamma)
+    dh = (-X[2, :] - (enc.crossing_height - X[0, :] * tg)) / tol.glide_path
+    dy = (X[1, :] - enc.lateral_offset) / tol.track
+    bank = X[9, :] / tol.bank
+    alpha = (casadi.atan2(X[5, :], X[3, :]) - body.aero.alpha0) / ALPHA_RANGE
+    speed = casadi.sqrt(X[3, :] ** 2 + X[4, :] ** 2 + X[5, :] ** 2)
+    beta = casadi.asin(X[4, :] / speed) / BETA_RANGE
+    path = casadi.vertcat(dh, dy, bank, alpha, beta)  # (5, n+1), each within +-1
+    g = casadi.vertcat(
+        casadi.vec(defect),
+        casadi.vec(epi_up),
+        casadi.vec(epi_lo),
+        casadi.vec(du),
+        casadi.vec(path[:, 1:]),
+    )
+    travel = np.maximum(upper, -lower)
+    smooth_scale = casadi.DM(np.concatenate([travel, [THRUST_MAX]]) / dt)
+    smooth = casadi.sumsqr((U[:, 1:] - U[:, :-1]) / casadi.repmat(smooth_scale, 1, n)) / n
+    obj = tt + SMOOTHING * smooth * dt * dt
+    w = casadi.vertcat(casadi.vec(Z), casadi.vec(U), tt)
+    p = casadi.vertcat(casadi.vec(x_ref), casadi.vec(p_wind))
+    nlp = {"x": w, "p": p, "f": obj, "g": g}
+    opts = {
+        "ipopt": {
+            "print_level": 0,
+            "max_iter": 500,
+            "tol": 1e-6,
+            "acceptable_tol": 1e-4,
+            "acceptable_iter": 5,
+            "mu_strategy": "adaptive",
+            "sb": "yes",
+        },
+        "print_time": False,
+        "error_on_fail": False,
+        "expand": False,
+    }
+    opts["ipopt"].update(options or {})
+    solver = casadi.nlpsol("authority_ocp", "ipopt", nlp, opts)
+    inf = np.inf
+    n_def, n_epi, n_du, n_path = nx * n, 3 * (n + 1), nu * n, 5 * n
+    lbg = np.concatenate(
+        [np.zeros(n_def), np.full(n_epi, -inf), np.zeros(n_epi), -np.ones(n_du), -np.ones(n_path)]
+    )
+    ubg = np.concatenate(
+        [np.zeros(n_def), np.zeros(n_epi), np.full(n_epi, inf), np.ones(n_du), np.ones(n_path)]
+    )
+    lbz = np.full((nx, n + 1), -inf)
+    ubz = np.full((nx, n + 1), inf)
+    lbz[:, 0] = ubz[:, 0] = 0.0  # x_0 = x_ref_0 = the trim (set in pack)
+    lbu = np.full((nu, n + 1), -inf)
+    ubu = np.full((nu, n + 1), inf)
+    lbu[3, :], ubu[3, :] = 0.0, THRUST_MAX
+    lbu[:, 0] = ubu[:, 0] = np.asarray(enc.inputs0)[cols]  # start from the trim inputs
+    lbx = np.concatenate([lbz.reshape(-1, order="F"), lbu.reshape(-1, order="F"), [0.0]])
+    ubx = np.concatenate([ubz.reshape(-1, order="F"), ubu.reshape(-1, order="F"), [1.0]])
+
+    def pack(xs, us, t, xref):
+        z = (xs.T - xref.T) / _SCALE[:, None]
+        return np.concatenate([z.reshape(-1, order="F"), us.T.reshape(-1, order="F"), [t]])
+
+    def unpack(wopt, xref):
+        wopt = np.asarray(wopt).reshape(-1)
+        z = wopt[: nx * (n + 1)].reshape((nx, n + 1), order="F")
+        uu = wopt[nx * (n + 1) : -1].reshape((nu, n + 1), order="F")
+        return xref + (z * _SCALE[:, None]).T, uu.T, float(wopt[-1])
+
+    return _Nlp(
+        solver=solver,
+        lbx=lbx,
+        ubx=ubx,
+        lbg=lbg,
+        ubg=ubg,
+        n_var=int(w.numel()),
+        n_con=int(g.numel()),
+        pack=pack,
+        unpack=unpack,
+    )
+
+
+PATH_NAMES = ("glide-path deviation", "track deviation", "bank", "alpha change", "sideslip")
+
+
+def _infeasible_message(enc, tol, status, xs, times) -> str:
+    """One line: what was asked, where, and the largest excess of the solver's last iterate
+    over a tolerance (if any)."""
+    dh = enc.glide_path_error(xs)
+    dy = xs[:, 1] - enc.lateral_offset
+    phi = xs[:, 9]
+    ratios = np.stack([np.abs(dh) / tol.glide_path, np.abs(dy) / tol.track, np.abs(phi) / tol.bank])
+    i, k = np.unravel_index(np.argmax(ratios), ratios.shape)
+    worst = ""
+    if ratios[i, k] > 1.0 + 1e-3:
+        value = (
+            f"|dh| = {abs(dh[k]):.2f} m",
+            f"|dy| = {abs(dy[k]):.2f} m",
+            f"|phi| = {math.degrees(abs(phi[k])):.2f} deg",
+        )[i]
+        worst = f"; the last iterate exceeds it most at t = {times[k]:.1f} s: {value}"
+    return (
+        f"the authority OCP is infeasible (ipopt: {status}): no control within full travel "
+        f"holds |dh| <= {tol.glide_path:g} m, |dy| <= {tol.track:g} m, |phi| <= "
+        f"{math.degrees(tol.bank):g} deg through {enc.label} (terms {enc.body.terms}, from "
+        f"X = {enc.x0[0]:.0f} m for {enc.duration:.1f} s){worst}"
+    )
+
+
+def numpy_flight(enc: Encounter, times, inputs, *, substeps: int) -> np.ndarray:
+    """The numpy model flown in the exact field with inputs linear between ``times``
+    (RK4, ``substeps`` steps per interval); states at ``times``."""
+    body = enc.body
+    xs = np.empty((len(times), 12))
+    xs[0] = enc.x0
+
+    def f(t, x, u):
+        vel, grad, rate = enc.wind(x[None, :], np.array([t]))
+        return state_derivative(body, x, u, WindSample(vel[0], grad[0], rate[0]))
+
+    for k in range(len(times) - 1):
+        t0, dt = times[k], times[k + 1] - times[k]
+        h = dt / substeps
+        x = xs[k]
+        for j in range(substeps):
+            ta = t0 + j * h
+
+            def u_at(t, k=k, t0=t0, dt=dt):
+                s = (t - t0) / dt
+                return inputs[k] + s * (inputs[k + 1] - inputs[k])
+
+            k1 = f(ta, x, u_at(ta))
+            k2 = f(ta + h / 2, x + h / 2 * k1, u_at(ta + h / 2))
+            k3 = f(ta + h / 2, x + h / 2 * k2, u_at(ta + h / 2))
+            k4 = f(ta + h, x + h * k3, u_at(ta + h))
+            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xs[k + 1] = x
+    return xs
+
+
+#: Allowance of the numpy re-check beyond the tolerances [m, m, rad]: the OCP's
+#: constraints hold at the nodes of its own (linearised-wind, coarse-step) model; between
+#: nodes and in the exact field they may be exceeded by this much [A].
+RECHECK_MARGIN = np.array([1.0, 2.0, math.radians(0.5)])
+
+
+def solve_authority_ocp(
+    body: RigidBody,
+    *,
+    preset: str = "vicroy",
+    airspeed: float = 140.0 * KT,
+    lateral_offset: float = 0.0,
+    warm_start: Trajectory | None = None,
+    tolerances: Tolerances | None = None,
+    dt: float = 1.0,
+    substeps: int = 4,
+    duration: float | None = None,
+    start: float | None = None,
+    relinearisations: int = 1,
+    ipopt_options: dict | None = None,
+) -> AuthorityOcp:
+    """The smallest peak control fraction that flies the encounter within the tolerances.
+
+    Parameters
+    ----------
+    body : RigidBody
+        The airplane with its term set (e.g. ``consistent_airplane().rigid_body(terms=...)``;
+        pass ``wind_inertia=True`` in a copy for the inertial wind effects with any term set,
+        as :func:`authority_comparison` does). Needs controls ``aileron``, ``elevator``,
+        ``rudder`` (others held at trim).
+    preset : str, keyword
+        Wind preset (:data:`aero.wind.PRESETS`).
+    airspeed : float [m/s], keyword, default 140 kt
+        Trim airspeed on the 3 deg glide path.
+    lateral_offset : float [m], keyword
+        Track Y (the microburst centre at the origin).
+    warm_start : Trajectory or None, keyword
+        The closed-loop flight to start from (e.g. the simulation's, inputs in the body's
+        order, times from 0 at the window start); None flies :func:`stabilized_flight`.
+    tolerances : Tolerances or None, keyword
+    dt : float [s], keyword, default 1
+        Node spacing; ``substeps`` RK4 steps per interval (default 4).
+    duration, start : float or None, keyword
+        Horizon [s] and start X [m] (defaults: the preset's window).
+    relinearisations : int, keyword, default 1
+        Further solves with the wind re-linearised about the previous solution.
+    ipopt_options : dict or None, keyword
+        Extra IPOPT options.
+
+    Returns
+    -------
+    AuthorityOcp
+
+    Raises
+    ------
+    aero.errors.StudyError
+        An infeasible OCP (the message names the tolerance and where it fails), a solver
+        failure, a path that leaves the wind field, bad options.
+    """
+    tol = Tolerances() if tolerances is None else tolerances
+    if not isinstance(tol, Tolerances):
+        raise StudyError(f"tolerances must be Tolerances, got {type(tol).__name__}")
+    check_terms(body.terms)
+    for name, value in (("dt", dt),):
+        if not (math.isfinite(value) and value > 0.0):
+            raise StudyError(f"{name} must be > 0 s, got {value}")
+    if int(substeps) < 1 or int(relinearisations) < 0:
+        raise StudyError("substeps must be >= 1 and relinearisations >= 0")
+    enc = encounter(
+        body,
+        preset=preset,
+        airspeed=airspeed,
+        lateral_offset=lateral_offset,
+        start=start,
+        duration=duration,
+    )
+    cols = _columns(body)
+    lower, upper = _travel()
+    n = max(1, int(round(enc.duration / dt)))
+    dt = enc.duration / n
+    times = np.arange(n + 1) * dt
+    if warm_start is None:
+        warm_start = stabilized_flight(enc)
+    xs_ws, us_ws = warm_start.at(times)
+    xs_ws[0] = enc.x0  # the OCP starts from the trim whatever the warm start's first state
+    fr_ws = fractions(us_ws, enc.inputs0, cols, lower, upper)
+    t_ws = float(np.abs(fr_ws).max())
+    ref = Trajectory(times, xs_ws, us_ws)
+    nlp = _build_nlp(enc, tol, cols, dt, n, substeps, lower, upper, ipopt_options)
+    iterations, elapsed = 0, 0.0
+    xs, us_c, t_opt = xs_ws, us_ws[:, cols], min(max(t_ws, 1e-3), 1.0)
+    for _ in range(int(relinearisations) + 1):
+        p_wind = _wind_parameters(enc, ref, dt, n, substeps)
+        xref = ref.states
+        pw = p_wind.transpose(1, 0, 2).reshape(18, -1)  # column k 3m + j: interval k, stage j
+        p = np.concatenate([xref.reshape(-1), pw.reshape(-1, order="F")])
+        w0 = nlp.pack(xs, us_c, t_opt, xref)  # zero offset: the start is the reference
+        tic = _time.perf_counter()
+        sol = nlp.solver(x0=w0, p=p, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+        elapsed += _time.perf_counter() - tic
+        stats = nlp.solver.stats()
+        iterations += int(stats.get("iter_count", 0))
+        status = stats.get("return_status", "?")
+        xs, us_c, t_opt = nlp.unpack(sol["x"], xref)
+        if not stats.get("success", False):
+            if status in (
+                "Infeasible_Problem_Detected",
+                "Restoration_Failed",
+                "Maximum_Iterations_Exceeded",
+                "Local_Infeasibility",
+            ):
+                raise StudyError(_infeasible_message(enc, tol, status, xs, times))
+            raise StudyError(f"the authority OCP failed (ipopt: {status})")
+        us_full = np.tile(np.asarray(enc.inputs0), (n + 1, 1))
+        us_full[:, cols] = us_c
+        ref = Trajectory(times, xs, us_full)
+        log.info("OCP %s: t = %.4f after %d iterations", body.terms, t_opt, iterations)
+    fr = fractions(us_full, enc.inputs0, cols, lower, upper)
+    recheck = _recheck(enc, tol, times, xs, us_full, substeps=2 * substeps)
+    return AuthorityOcp(
+        terms=body.terms,
+        peak_fraction=float(t_opt),
+        surface_peaks=np.abs(fr).max(axis=0),
+        trajectory=ref,
+        solver="ipopt",
+        iterations=iterations,
+        solve_time_s=elapsed,
+        n_variables=nlp.n_var,
+        n_constraints=nlp.n_con,
+        n_nodes=n + 1,
+        dt=dt,
+        substeps=substeps,
+        tolerances=tol,
+        recheck=recheck,
+        warm_start_peak_fraction=t_ws,
+    )
+
+
+def _recheck(enc, tol, times, xs, us, *, substeps) -> Recheck:
+    xn = numpy_flight(enc, times, us, substeps=substeps)
+    dh = float(np.abs(enc.glide_path_error(xn)).max())
+    dy = float(np.abs(xn[:, 1] - enc.lateral_offset).max())
+    phi = float(np.abs(xn[:, 9]).max())
+    limits = np.array([tol.glide_path, tol.track, tol.bank]) + RECHECK_MARGIN
+    return Recheck(
+        max_state_error=np.abs(xn - xs).max(axis=0),
+        peak_glide_path_deviation=dh,
+        peak_track_deviation=dy,
+        peak_bank=phi,
+        substeps=substeps,
+        within_tolerances=bool(np.all(np.array([dh, dy, phi]) <= limits)),
+        margin=RECHECK_MARGIN,
+    )
+
+
+__all__ = [
+    "STATES",
+    "SURFACES",
+    "Tolerances",
+    "Encounter",
+    "encounter",
+    "Trajectory",
+    "stabilized_flight",
+    "casadi_state_derivative",
+    "AuthorityOcp",
+    "Recheck",
+    "numpy_flight",
+    "solve_authority_ocp",
+]

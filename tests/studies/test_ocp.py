@@ -1,0 +1,117 @@
+"""The control-authority OCP (studies/ocp.py).
+
+Outside references: the numpy rigid-body equations (lateral.rigid_body.state_derivative),
+an independent implementation, against the CasADi one at random states, winds and
+gradients; the numpy model flown in the exact wind field with the OCP's controls (the
+optimum re-checked outside the solver); tolerances that no control can meet.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import casadi
+import numpy as np
+import pytest
+
+from aero.errors import StudyError
+from lateral.airplane import consistent_airplane
+from lateral.rigid_body import TERM_SETS, WindSample, state_derivative
+from studies.ocp import (
+    RECHECK_MARGIN,
+    Tolerances,
+    casadi_state_derivative,
+    solve_authority_ocp,
+)
+
+
+@pytest.fixture(scope="module")
+def airplane():
+    return consistent_airplane()
+
+
+@pytest.mark.parametrize("terms", TERM_SETS)
+def test_casadi_equations_equal_the_numpy_ones(airplane, terms):
+    """Two implementations of the same equations (different rotation, force and kinematics
+    formulas) agree at random states, inputs, winds, gradients and rates: to 1e-12
+    relative (round-off of sums of terms of order 1e5 N / 4e4 kg)."""
+    body = dataclasses.replace(airplane.rigid_body(terms=terms), wind_inertia=True)
+    x = casadi.SX.sym("x", 12)
+    u = casadi.SX.sym("u", body.n_inputs)
+    w, g, r = casadi.SX.sym("w", 3), casadi.SX.sym("g", 3, 3), casadi.SX.sym("r", 3)
+    f = casadi.Function("f", [x, u, w, g, r], [casadi_state_derivative(body, x, u, w, g, r)])
+    rng = np.random.default_rng(7)
+    for _ in range(25):
+        xx = np.concatenate(
+            [
+                rng.normal(0.0, 300.0, 3),
+                [70.0 + rng.normal(0.0, 5.0)],
+                rng.normal(0.0, 5.0, 2),
+                rng.normal(0.0, 0.2, 3),
+                rng.normal(0.0, 0.4, 3),
+            ]
+        )
+        uu = np.concatenate([rng.normal(0.0, 0.1, body.n_inputs - 1), [3e4]])
+        wind = WindSample(rng.normal(0, 10, 3), rng.normal(0, 0.05, (3, 3)), rng.normal(0, 1, 3))
+        ref = state_derivative(body, xx, uu, wind)
+        got = np.asarray(f(xx, uu, wind.vel_e, wind.grad_e, wind.rate_e)).reshape(-1)
+        assert np.all(np.abs(got - ref) <= 1e-12 * (np.abs(ref) + 1.0))
+
+
+def test_gradient_terms_enter_the_casadi_equations(airplane):
+    """The check above could pass if both ignored the gradient: the shear increments must
+    change the moments (aero against none) by more than round-off in a 0.05 1/s field."""
+    rng = np.random.default_rng(3)
+    grad = rng.normal(0.0, 0.05, (3, 3))
+    xx = np.array([0, 0, -300, 70, 1, 6, 0.01, 0.02, 0.0, 0.05, 0.05, 0.1])
+    out = []
+    for terms in ("none", "aero"):
+        body = airplane.rigid_body(terms=terms)
+        uu = np.concatenate([np.zeros(body.n_inputs - 1), [3e4]])
+        e = casadi_state_derivative(body, xx, uu, np.zeros(3), casadi.DM(grad), np.zeros(3))
+        out.append(np.asarray(casadi.evalf(e)).reshape(-1))
+    assert np.abs(out[1][6:9] - out[0][6:9]).max() > 1e-4  # rad/s^2: a gradient moment
+
+
+@pytest.fixture(scope="module")
+def short_ocp(airplane):
+    """A short horizon (12 s at 1 s nodes) through the core of the Vicroy surrogate."""
+    body = dataclasses.replace(airplane.rigid_body(terms="full"), wind_inertia=True)
+    return solve_authority_ocp(body, start=-600.0, duration=12.0, substeps=2)
+
+
+def test_short_ocp_holds_its_constraints_in_the_numpy_model(short_ocp):
+    r = short_ocp
+    assert 0.0 < r.peak_fraction <= 1.0
+    # the epigraph variable is the largest surface fraction at the optimum (IPOPT's
+    # constraint tolerance 1e-6, relative to travels of order 0.3 rad)
+    assert math.isclose(r.surface_peaks.max(), r.peak_fraction, abs_tol=1e-5)
+    rc = r.recheck
+    tol = r.tolerances
+    assert rc.peak_glide_path_deviation <= tol.glide_path + RECHECK_MARGIN[0]
+    assert rc.peak_bank <= tol.bank + RECHECK_MARGIN[2]
+    assert rc.within_tolerances
+    # the numpy model in the exact field with a step halved follows the OCP's nodes:
+    # position within 1 m (the wind linearised about the previous solution, RK4 at 0.5 s)
+    assert rc.max_state_error[:3].max() < 1.0
+    assert r.n_variables == 13 * 12 + 13 * 4 + 1
+
+
+def test_optimum_beats_the_warm_start(short_ocp):
+    """The OCP's peak fraction is no larger than the stabilised flight's it started from
+    (that flight is feasible for these tolerances and the same measure)."""
+    assert short_ocp.peak_fraction <= short_ocp.warm_start_peak_fraction + 1e-6
+
+
+def test_infeasible_tolerances_give_a_one_line_error(airplane):
+    body = dataclasses.replace(airplane.rigid_body(terms="none"), wind_inertia=True)
+    tight = Tolerances(glide_path=0.01)
+    with pytest.raises(StudyError, match=r"infeasible.*\|dh\| <= 0.01 m") as exc:
+        solve_authority_ocp(body, start=-600.0, duration=4.0, substeps=2, tolerances=tight)
+    assert "\n" not in str(exc.value)
+
+
+def test_bad_tolerance():
+    with pytest.raises(StudyError, match="tolerance bank must be > 0 rad"):
+        Tolerances(bank=-1.0)
