@@ -797,12 +797,7 @@ def solve_authority_ocp(
         status = stats.get("return_status", "?")
         xs, us_c, t_opt = nlp.unpack(sol["x"], xref)
         if not stats.get("success", False):
-            if status in (
-                "Infeasible_Problem_Detected",
-                "Restoration_Failed",
-                "Maximum_Iterations_Exceeded",
-                "Local_Infeasibility",
-            ):
+            if status in ("Infeasible_Problem_Detected", "Restoration_Failed"):
                 raise StudyError(_infeasible_message(enc, tol, status, xs, times))
             raise StudyError(f"the authority OCP failed (ipopt: {status})")
         us_full = np.tile(np.asarray(enc.inputs0), (n + 1, 1))
@@ -847,6 +842,107 @@ def _recheck(enc, tol, times, xs, us, *, substeps) -> Recheck:
     )
 
 
+@dataclass(frozen=True)
+class AuthorityComparison:
+    """Three answers to "how much of the control authority do the gradients take".
+
+    Attributes
+    ----------
+    ocp : tuple of AuthorityOcp, one per term set (with and without the gradient terms)
+    paper_roll_pct, paper_elevator_pct : float [%], the paper's static per-axis measure of
+        the gradient increments along the fixed path (:func:`studies.allocation.paper_authority`)
+    static_allocation_fraction : float, the static CasADi allocation's peak uniform fraction
+        (:func:`studies.allocation.allocate`; inf if unreachable)
+    preset : str; lateral_offset : float [m]
+    """
+
+    ocp: tuple
+    paper_roll_pct: float
+    paper_elevator_pct: float
+    static_allocation_fraction: float
+    preset: str
+    lateral_offset: float
+
+    def summary(self) -> dict:
+        """JSON-ready: ``peak_fraction``, ``iterations``, ``solve_time_s`` per term set,
+        ``solver``, the NLP size, the re-check and the static numbers beside them."""
+        by = {r.terms: r for r in self.ocp}
+        alloc = self.static_allocation_fraction
+        return {
+            "peak_fraction": {k: r.peak_fraction for k, r in by.items()},
+            "surface_peak_fraction": {
+                k: dict(zip(SURFACES, map(float, r.surface_peaks), strict=True))
+                for k, r in by.items()
+            },
+            "solver": "ipopt",
+            "iterations": {k: r.iterations for k, r in by.items()},
+            "solve_time_s": {k: r.solve_time_s for k, r in by.items()},
+            "n_variables": {k: r.n_variables for k, r in by.items()},
+            "n_constraints": {k: r.n_constraints for k, r in by.items()},
+            "recheck_within_tolerances": {k: r.recheck.within_tolerances for k, r in by.items()},
+            "static": {
+                "paper_roll_pct": self.paper_roll_pct,
+                "paper_elevator_pct": self.paper_elevator_pct,
+                "allocation_fraction": alloc if math.isfinite(alloc) else None,
+            },
+            "preset": self.preset,
+            "lateral_offset_m": self.lateral_offset,
+        }
+
+
+def authority_comparison(
+    airplane=None,
+    *,
+    preset: str = "vicroy",
+    lateral_offset: float = 0.0,
+    terms: tuple[str, ...] = ("none", "full"),
+    warm_starts: dict | None = None,
+    **ocp_options,
+) -> AuthorityComparison:
+    """The OCP per term set beside the paper's static ratio and the static allocation.
+
+    Parameters
+    ----------
+    airplane : lateral.airplane.Airplane or None
+        Default :func:`lateral.airplane.consistent_airplane`.
+    preset, lateral_offset : keyword, as :func:`solve_authority_ocp`
+    terms : term sets; every one is flown with the inertial wind effects (``wind_inertia``
+        True): the comparison is of the shear aerodynamic increments, since without the
+        inertial terms the airplane would not feel the microburst's wind change at all.
+    warm_starts : dict of term set -> Trajectory, optional (e.g. the simulation's flights)
+    **ocp_options : passed to :func:`solve_authority_ocp`
+    """
+    import dataclasses
+
+    from lateral.airplane import consistent_airplane
+    from studies.encounter import run_encounter
+
+    ap = consistent_airplane() if airplane is None else airplane
+    runs = []
+    for name in terms:
+        body = dataclasses.replace(ap.rigid_body(terms=check_terms(name)), wind_inertia=True)
+        ws = (warm_starts or {}).get(name)
+        runs.append(
+            solve_authority_ocp(
+                body, preset=preset, lateral_offset=lateral_offset, warm_start=ws, **ocp_options
+            )
+        )
+    static = run_encounter(
+        preset=preset,
+        aircraft=ap.aircraft,
+        coefficients=ap.coefficients,
+        lateral_offset=lateral_offset,
+    )
+    return AuthorityComparison(
+        ocp=tuple(runs),
+        paper_roll_pct=static.authority.peak_roll_pct,
+        paper_elevator_pct=static.authority.peak_elevator_pct,
+        static_allocation_fraction=static.allocation.peak_fraction,
+        preset=preset,
+        lateral_offset=float(lateral_offset),
+    )
+
+
 __all__ = [
     "STATES",
     "SURFACES",
@@ -860,4 +956,6 @@ __all__ = [
     "Recheck",
     "numpy_flight",
     "solve_authority_ocp",
+    "AuthorityComparison",
+    "authority_comparison",
 ]
