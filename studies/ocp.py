@@ -36,6 +36,7 @@ is re-checked by integrating the numpy model in the exact field with the OCP's c
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time as _time
@@ -290,7 +291,12 @@ def encounter(
 
 @dataclass(frozen=True)
 class Trajectory:
-    """States (n, 12) and inputs (n, n_controls + 1) at times (n,) [s]."""
+    """States (n, 12) and inputs (n, 4) at times (n,) [s].
+
+    The inputs are the OCP's: aileron, elevator, rudder [rad] (the body's control inputs,
+    increments about the lattice's reference deflections) and thrust [N]; the airplane's
+    other controls (flaps) stay at trim. Times from 0 at the window start.
+    """
 
     time: np.ndarray
     states: np.ndarray
@@ -300,8 +306,7 @@ class Trajectory:
         n = np.shape(self.time)[0]
         object.__setattr__(self, "time", frozen_array(self.time, (n,), "time", StudyError))
         object.__setattr__(self, "states", frozen_array(self.states, (n, 12), "states", StudyError))
-        m = np.shape(self.inputs)[1]
-        object.__setattr__(self, "inputs", frozen_array(self.inputs, (n, m), "inputs", StudyError))
+        object.__setattr__(self, "inputs", frozen_array(self.inputs, (n, 4), "inputs", StudyError))
 
     def at(self, t) -> tuple[np.ndarray, np.ndarray]:
         """States and inputs linearly interpolated at times ``t`` (k,)."""
@@ -364,7 +369,7 @@ def stabilized_flight(enc: Encounter, *, dt: float = 0.05) -> Trajectory:
     times = np.linspace(0.0, enc.duration, n + 1)
     h = times[1] - times[0]
     xs = np.empty((n + 1, 12))
-    us = np.empty((n + 1, body.n_inputs))
+    us = np.empty((n + 1, len(cols)))
     xs[0] = x0
 
     def ref(t):
@@ -383,13 +388,13 @@ def stabilized_flight(enc: Encounter, *, dt: float = 0.05) -> Trajectory:
         for k in range(n):
             t, x = times[k], xs[k]
             u = law(t, x)
-            us[k] = u
+            us[k] = u[cols]
             k1 = f(t, x, u)
             k2 = f(t + h / 2, x + h / 2 * k1, u)
             k3 = f(t + h / 2, x + h / 2 * k2, u)
             k4 = f(t + h, x + h * k3, u)
             xs[k + 1] = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        us[n] = law(times[n], xs[n])
+        us[n] = law(times[n], xs[n])[cols]
     except WindshearError as exc:
         raise StudyError(f"the warm-start flight failed at t = {times[k]:.1f} s: {exc}") from exc
     return Trajectory(times, xs, us)
@@ -464,9 +469,10 @@ def _travel():
     return np.array(cs.lower)[idx], np.array(cs.upper)[idx]
 
 
-def fractions(inputs, trim_inputs, cols, lower, upper) -> np.ndarray:
-    """(n, 3) travel fractions of the surfaces measured from the trim deflections."""
-    d = np.asarray(inputs)[:, cols[:3]] - np.asarray(trim_inputs)[cols[:3]]
+def fractions(inputs, trim_inputs, lower, upper) -> np.ndarray:
+    """(n, 3) travel fractions of the surfaces of OCP inputs (n, 4) measured from the trim
+    deflections (4,), against the travel ``lower < 0 < upper`` (3,) [rad]."""
+    d = np.asarray(inputs)[:, :3] - np.asarray(trim_inputs)[:3]
     return np.where(d >= 0.0, d / upper, d / lower)
 
 
@@ -662,9 +668,13 @@ def _infeasible_message(enc, tol, status, xs, times) -> str:
 
 
 def numpy_flight(enc: Encounter, times, inputs, *, substeps: int) -> np.ndarray:
-    """The numpy model flown in the exact field with inputs linear between ``times``
-    (RK4, ``substeps`` steps per interval); states at ``times``."""
+    """The numpy model flown in the exact field with OCP inputs (n, 4) linear between
+    ``times`` (RK4, ``substeps`` steps per interval), from ``enc.x0``; states at ``times``."""
     body = enc.body
+    cols = _columns(body)
+    full = np.tile(np.asarray(enc.inputs0), (len(times), 1))
+    full[:, cols] = inputs
+    inputs = full
     xs = np.empty((len(times), 12))
     xs[0] = enc.x0
 
@@ -711,6 +721,7 @@ def solve_authority_ocp(
     duration: float | None = None,
     start: float | None = None,
     relinearisations: int = 1,
+    initial_state=None,
     ipopt_options: dict | None = None,
 ) -> AuthorityOcp:
     """The smallest peak control fraction that flies the encounter within the tolerances.
@@ -738,6 +749,9 @@ def solve_authority_ocp(
         Horizon [s] and start X [m] (defaults: the preset's window).
     relinearisations : int, keyword, default 1
         Further solves with the wind re-linearised about the previous solution.
+    initial_state : (12,) array or None, keyword
+        The state at t = 0 (e.g. the simulation's crabbed start; its air-relative part
+        should be the trim's); None: the calm-air trim placed on the glide path.
     ipopt_options : dict or None, keyword
         Extra IPOPT options.
 
@@ -768,6 +782,9 @@ def solve_authority_ocp(
         start=start,
         duration=duration,
     )
+    if initial_state is not None:
+        x0 = frozen_array(initial_state, (12,), "initial_state", StudyError)
+        enc = dataclasses.replace(enc, x0=x0)
     cols = _columns(body)
     lower, upper = _travel()
     n = max(1, int(round(enc.duration / dt)))
@@ -777,12 +794,13 @@ def solve_authority_ocp(
         warm_start = stabilized_flight(enc)
     xs_ws, us_ws = warm_start.at(times)
     xs_ws[0] = enc.x0  # the OCP starts from the trim whatever the warm start's first state
-    fr_ws = fractions(us_ws, enc.inputs0, cols, lower, upper)
+    trim4 = np.asarray(enc.inputs0)[cols]
+    fr_ws = fractions(us_ws, trim4, lower, upper)
     t_ws = float(np.abs(fr_ws).max())
     ref = Trajectory(times, xs_ws, us_ws)
     nlp = _build_nlp(enc, tol, cols, dt, n, substeps, lower, upper, ipopt_options)
     iterations, elapsed = 0, 0.0
-    xs, us_c, t_opt = xs_ws, us_ws[:, cols], min(max(t_ws, 1e-3), 1.0)
+    xs, us_c, t_opt = xs_ws, us_ws, min(max(t_ws, 1e-3), 1.0)
     for _ in range(int(relinearisations) + 1):
         p_wind = _wind_parameters(enc, ref, dt, n, substeps)
         xref = ref.states
@@ -800,12 +818,10 @@ def solve_authority_ocp(
             if status in ("Infeasible_Problem_Detected", "Restoration_Failed"):
                 raise StudyError(_infeasible_message(enc, tol, status, xs, times))
             raise StudyError(f"the authority OCP failed (ipopt: {status})")
-        us_full = np.tile(np.asarray(enc.inputs0), (n + 1, 1))
-        us_full[:, cols] = us_c
-        ref = Trajectory(times, xs, us_full)
+        ref = Trajectory(times, xs, us_c)
         log.info("OCP %s: t = %.4f after %d iterations", body.terms, t_opt, iterations)
-    fr = fractions(us_full, enc.inputs0, cols, lower, upper)
-    recheck = _recheck(enc, tol, times, xs, us_full, substeps=2 * substeps)
+    fr = fractions(us_c, trim4, lower, upper)
+    recheck = _recheck(enc, tol, times, xs, us_c, substeps=2 * substeps)
     return AuthorityOcp(
         terms=body.terms,
         peak_fraction=float(t_opt),
@@ -912,8 +928,6 @@ def authority_comparison(
     warm_starts : dict of term set -> Trajectory, optional (e.g. the simulation's flights)
     **ocp_options : passed to :func:`solve_authority_ocp`
     """
-    import dataclasses
-
     from lateral.airplane import consistent_airplane
     from studies.encounter import run_encounter
 
