@@ -11,6 +11,7 @@ solve on this machine.
 
 from __future__ import annotations
 
+import logging
 import math
 import sys
 import time
@@ -20,13 +21,14 @@ from studies.ocp import authority_comparison, encounter, numpy_flight
 
 
 def main(argv) -> None:
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
     preset = argv[1] if len(argv) > 1 else "vicroy"
     offset = float(argv[2]) if len(argv) > 2 else 0.0
     substeps = int(argv[3]) if len(argv) > 3 else 2
     ap = consistent_airplane()
     tic = time.perf_counter()
     comp = authority_comparison(
-        ap, preset=preset, lateral_offset=offset, substeps=substeps, relinearisations=0
+        ap, preset=preset, lateral_offset=offset, substeps=substeps, relinearisations=1
     )
     total = time.perf_counter() - tic
     body = ap.rigid_body(terms="full")

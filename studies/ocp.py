@@ -819,7 +819,14 @@ def solve_authority_ocp(
                 raise StudyError(_infeasible_message(enc, tol, status, xs, times))
             raise StudyError(f"the authority OCP failed (ipopt: {status})")
         ref = Trajectory(times, xs, us_c)
-        log.info("OCP %s: t = %.4f after %d iterations", body.terms, t_opt, iterations)
+        log.info(
+            "OCP %s: t = %.4f after %d iterations, %.1f s (%s)",
+            body.terms,
+            t_opt,
+            iterations,
+            elapsed,
+            status,
+        )
     fr = fractions(us_c, trim4, lower, upper)
     recheck = _recheck(enc, tol, times, xs, us_c, substeps=2 * substeps)
     return AuthorityOcp(

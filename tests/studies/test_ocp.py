@@ -115,3 +115,24 @@ def test_infeasible_tolerances_give_a_one_line_error(airplane):
 def test_bad_tolerance():
     with pytest.raises(StudyError, match="tolerance bank must be > 0 rad"):
         Tolerances(bank=-1.0)
+
+
+def test_comparison_summary_has_the_interface_keys(airplane):
+    """Contract (the issue's Interface): ``ocp`` with ``peak_fraction`` per term set,
+    ``solver``, ``iterations``, ``solve_time_s``; the static numbers beside them are the
+    encounter study's own (same preset, same coefficients)."""
+    from studies.encounter import run_encounter
+    from studies.ocp import authority_comparison
+
+    comp = authority_comparison(airplane, start=-600.0, duration=4.0, substeps=2)
+    s = comp.summary()
+    assert set(s["peak_fraction"]) == {"none", "full"}
+    assert s["solver"] == "ipopt"
+    assert all(isinstance(v, int) and v > 0 for v in s["iterations"].values())
+    assert all(v > 0.0 for v in s["solve_time_s"].values())
+    static = run_encounter(
+        preset="vicroy", aircraft=airplane.aircraft, coefficients=airplane.coefficients
+    )
+    assert s["static"]["paper_elevator_pct"] == static.authority.peak_elevator_pct
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        comp.ocp[0].peak_fraction = 0.0
