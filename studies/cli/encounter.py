@@ -15,10 +15,13 @@ import math
 from pathlib import Path
 
 from aero.errors import StudyError
+from studies.report.common import counted
 
 
 def register(subparsers) -> None:
     """Add the ``encounter`` sub-command to the `windshear` parser."""
+    from aero.aircraft import AIRCRAFT_NAMES
+
     p = subparsers.add_parser(
         "encounter",
         help="fixed glide path through a microburst: shear moments and control authority",
@@ -48,13 +51,29 @@ def register(subparsers) -> None:
         "FILE.npz; needs --crossing-height",
     )
     p.add_argument(
+        "--downwash-lag",
+        action="store_true",
+        help="scale the tail part of the w_x shear coefficients by 1 - deps/dalpha (the "
+        "tail's downwash lag) and report the elevator authority as a band",
+    )
+    p.add_argument(
+        "--crab",
+        action="store_true",
+        help="fly crabbed into the wind met at the window's start (crosswind approach)",
+    )
+    p.add_argument(
         "--time-offset",
         type=float,
         default=0.0,
         metavar="S",
         help="wind-field time when abeam the centre [s] (moves a translating cell; default 0)",
     )
-    p.add_argument("--aircraft", default="twin-jet", help="configuration (default: twin-jet)")
+    p.add_argument(
+        "--aircraft",
+        default="twin-jet",
+        metavar="NAME",
+        help=f"configuration, one of {', '.join(AIRCRAFT_NAMES)} (default twin-jet)",
+    )
     p.add_argument(
         "--crossing-height",
         type=float,
@@ -67,25 +86,38 @@ def register(subparsers) -> None:
         type=float,
         default=0.0,
         metavar="M",
-        help="track offset from the axis [m], positive with the centre to the left",
+        help="track offset from the axis [m], positive with the centre to the left (default 0)",
     )
     p.add_argument(
         "--spacing",
         type=float,
         default=10.0,
         metavar="M",
-        help="output spacing along the path [m] (default: 10)",
+        help="output spacing along the path [m] (default 10)",
     )
-    p.add_argument("--n-chord", type=int, default=None, help="chordwise panels (override)")
-    p.add_argument("--n-span", type=int, default=None, help="spanwise panels (override)")
+    p.add_argument(
+        "--n-chord",
+        type=int,
+        default=None,
+        metavar="N",
+        help="chordwise panels of every surface (default: the aircraft file's)",
+    )
+    p.add_argument(
+        "--n-span",
+        type=int,
+        default=None,
+        metavar="N",
+        help="spanwise panels per half-surface (default: the aircraft file's)",
+    )
     p.add_argument(
         "--out",
         type=Path,
         default=None,
         metavar="DIR",
-        help="write figures (PNG) and encounter.csv into DIR",
+        help="also write the figures (PNG) and encounter.csv into DIR (new, empty or an "
+        "earlier --out of this command; nothing of yours is replaced)",
     )
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=run)
 
 
@@ -101,7 +133,7 @@ def _format(summary: dict) -> str:
     lines = [
         f"encounter: preset {summary['preset']['name']}, aircraft {summary['aircraft']}, "
         f"crossing height {summary['preset']['crossing_height_m']:.1f} m, offset "
-        f"{summary['preset']['lateral_offset_m']:.1f} m, {summary['n_points']} points",
+        f"{summary['preset']['lateral_offset_m']:.1f} m, {counted(summary['n_points'], 'point')}",
         f"{'':28s}{'this project':>22s}   {'paper':>20s}",
         f"{'true airspeed [kt]':28s}{pair(r['tas_kt']):>22s}   {pair(pr['tas_kt']):>20s}",
         f"{'alpha change [deg]':28s}{pair(r['alpha_change_deg']):>22s}   "
@@ -120,9 +152,19 @@ def _format(summary: dict) -> str:
         f"{paper['peak_roll_authority_pct']:20.1f}",
         f"{'peak elevator authority [%]':28s}{summary['peak_elevator_authority_pct']:22.2f}   "
         f"{paper['peak_elevator_authority_pct']:20.1f}",
+        *(
+            [
+                f"downwash lag: deps/dalpha {summary['downwash_lag']['deps_dalpha']:.3f}; "
+                "elevator authority over lag off/on and lattice/table power: "
+                + " .. ".join(f"{v:.2f}" for v in summary["downwash_lag"]["elevator_band_pct"])
+                + " %"
+            ]
+            if summary.get("downwash_lag")
+            else []
+        ),
         "peak allocation fraction (all moments together): "
         + ("unreachable at some points" if peak_t is None else f"{peak_t:.4f}")
-        + f"; {summary['n_infeasible']} point(s) beyond full travel",
+        + f"; {counted(summary['n_infeasible'], 'point')} beyond full travel",
         f"sign: {summary['sign_convention']}",
         *(f"note: {n}" for n in summary["notes"]),
         "control powers used:",
@@ -140,7 +182,8 @@ def _format(summary: dict) -> str:
 
 #: Files of ``--out``.
 OUT_FILES = tuple(
-    f"encounter_{s}.png" for s in ("path", "air_data", "moments", "authority", "allocation")
+    f"encounter_{s}.png"
+    for s in ("path", "air_data", "moments", "authority", "allocation", "f_factor")
 ) + ("encounter.csv",)
 
 
@@ -162,6 +205,7 @@ def write_outputs(study, out) -> list[Path]:
         fe.figure_increments(study.result),
         fe.figure_authority(study.authority, study.result),
         fe.figure_allocation(study.allocation, study.result),
+        fe.figure_f_factor(study.result),
     )
     columns, rows = study.table()
     buf = io.StringIO(newline="")
@@ -217,6 +261,8 @@ def run(args) -> int:
         n_span=args.n_span,
         wind_file=args.wind,
         time_offset=args.time_offset,
+        downwash_lag=args.downwash_lag,
+        crab=args.crab,
     )
     summary = study.summary()
     if args.out is not None:
