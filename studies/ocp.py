@@ -210,8 +210,7 @@ class Encounter:
     x0 : (12,) trimmed state at the window start; inputs0 : (n_controls + 1,) trim inputs
     field : aero.windfield.WindField
     gamma : float [rad], glide-path angle (positive descending)
-    crossing_height : float [m], glide-path height over the field's origin
-    lateral_offset : float [m], the track's Y
+    origin_e : (3,) [m] a point of the glide path (NED); chi : float [rad], its heading
     duration : float [s]
     label : str
     """
@@ -221,22 +220,34 @@ class Encounter:
     inputs0: np.ndarray
     field: object
     gamma: float
-    crossing_height: float
-    lateral_offset: float
+    origin_e: np.ndarray
+    chi: float
     duration: float
+    time_offset: float = 0.0
     label: str = ""
+
+    @property
+    def rows(self) -> np.ndarray:
+        """(2, 3): height above the glide path and distance right of its track per metre of
+        NED position from ``origin_e``."""
+        c, s, tg = math.cos(self.chi), math.sin(self.chi), math.tan(self.gamma)
+        return np.array([[tg * c, tg * s, -1.0], [-s, c, 0.0]])
 
     def glide_path_error(self, states) -> np.ndarray:
         """Height above the glide path [m] of states (..., 12)."""
-        s = np.asarray(states)
-        return -s[..., 2] - (self.crossing_height - s[..., 0] * math.tan(self.gamma))
+        return (np.asarray(states)[..., :3] - self.origin_e) @ self.rows[0]
+
+    def track_error(self, states) -> np.ndarray:
+        """Distance right of the track [m] of states (..., 12)."""
+        return (np.asarray(states)[..., :3] - self.origin_e) @ self.rows[1]
 
     def wind(self, states, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Wind, gradient and local rate at the c.g. of states (n, 12) at times (n,)."""
         pts = np.asarray(states)[:, :3]
         try:
-            vel, grad = self.field.evaluate(pts, t)
-            rate = self.field.time_derivative(pts, t)
+            tf = np.asarray(t) + self.time_offset
+            vel, grad = self.field.evaluate(pts, tf)
+            rate = self.field.time_derivative(pts, tf)
         except WindshearError as exc:
             raise StudyError(f"the OCP's path leaves the wind field: {exc}") from exc
         return vel, grad, rate
@@ -279,8 +290,8 @@ def encounter(
         inputs0=frozen_array(tr.inputs, (body.n_inputs,), "inputs0", StudyError),
         field=p.field,
         gamma=float(gamma),
-        crossing_height=p.crossing_height,
-        lateral_offset=float(lateral_offset),
+        origin_e=np.array([0.0, float(lateral_offset), -p.crossing_height]),
+        chi=0.0,
         duration=float(duration),
         label=preset,
     )
@@ -561,9 +572,9 @@ def _build_nlp(enc: Encounter, tol: Tolerances, cols, dt, n, m, lower, upper, op
     epi_lo = d - tt * casadi.repmat(casadi.DM(lower), 1, n + 1)  # >= 0
     rate_lim = np.array([SURFACE_RATE] * 3 + [THRUST_RATE])
     du = (U[:, 1:] - U[:, :-1]) / casadi.repmat(casadi.DM(rate_lim * dt), 1, n)
-    tg = math.tan(enc.gamma)
-    dh = (-X[2, :] - (enc.crossing_height - X[0, :] * tg)) / tol.glide_path
-    dy = (X[1, :] - enc.lateral_offset) / tol.track
+    rel = X[0:3, :] - casadi.repmat(casadi.DM(np.asarray(enc.origin_e)), 1, n + 1)
+    dh = (casadi.DM(enc.rows[0]).T @ rel) / tol.glide_path
+    dy = (casadi.DM(enc.rows[1]).T @ rel) / tol.track
     bank = X[9, :] / tol.bank
     alpha = (casadi.atan2(X[5, :], X[3, :]) - body.aero.alpha0) / ALPHA_RANGE
     speed = casadi.sqrt(X[3, :] ** 2 + X[4, :] ** 2 + X[5, :] ** 2)
@@ -647,7 +658,7 @@ def _infeasible_message(enc, tol, status, xs, times) -> str:
     """One line: what was asked, where, and the largest excess of the solver's last iterate
     over a tolerance (if any)."""
     dh = enc.glide_path_error(xs)
-    dy = xs[:, 1] - enc.lateral_offset
+    dy = enc.track_error(xs)
     phi = xs[:, 9]
     ratios = np.stack([np.abs(dh) / tol.glide_path, np.abs(dy) / tol.track, np.abs(phi) / tol.bank])
     i, k = np.unravel_index(np.argmax(ratios), ratios.shape)
@@ -785,6 +796,37 @@ def solve_authority_ocp(
     if initial_state is not None:
         x0 = frozen_array(initial_state, (12,), "initial_state", StudyError)
         enc = dataclasses.replace(enc, x0=x0)
+    return solve_encounter_ocp(
+        enc,
+        warm_start=warm_start,
+        tolerances=tol,
+        dt=dt,
+        substeps=substeps,
+        relinearisations=relinearisations,
+        ipopt_options=ipopt_options,
+    )
+
+
+def solve_encounter_ocp(
+    enc: Encounter,
+    *,
+    warm_start: Trajectory | None = None,
+    tolerances: Tolerances | None = None,
+    dt: float = 1.0,
+    substeps: int = 4,
+    relinearisations: int = 1,
+    ipopt_options: dict | None = None,
+) -> AuthorityOcp:
+    """:func:`solve_authority_ocp` for a given :class:`Encounter` (e.g. the simulation's
+    approach); ``warm_start`` None flies :func:`stabilized_flight` (a northbound path)."""
+    tol = Tolerances() if tolerances is None else tolerances
+    if not isinstance(tol, Tolerances):
+        raise StudyError(f"tolerances must be Tolerances, got {type(tol).__name__}")
+    if not (math.isfinite(dt) and dt > 0.0):
+        raise StudyError(f"dt must be > 0 s, got {dt}")
+    if int(substeps) < 1 or int(relinearisations) < 0:
+        raise StudyError("substeps must be >= 1 and relinearisations >= 0")
+    body = enc.body
     cols = _columns(body)
     lower, upper = _travel()
     n = max(1, int(round(enc.duration / dt)))
@@ -851,7 +893,7 @@ def solve_authority_ocp(
 def _recheck(enc, tol, times, xs, us, *, substeps) -> Recheck:
     xn = numpy_flight(enc, times, us, substeps=substeps)
     dh = float(np.abs(enc.glide_path_error(xn)).max())
-    dy = float(np.abs(xn[:, 1] - enc.lateral_offset).max())
+    dy = float(np.abs(enc.track_error(xn)).max())
     phi = float(np.abs(xn[:, 9]).max())
     limits = np.array([tol.glide_path, tol.track, tol.bank]) + RECHECK_MARGIN
     return Recheck(
@@ -863,6 +905,10 @@ def _recheck(enc, tol, times, xs, us, *, substeps) -> Recheck:
         within_tolerances=bool(np.all(np.array([dh, dy, phi]) <= limits)),
         margin=RECHECK_MARGIN,
     )
+
+
+def _finite_or_none(value: float):
+    return float(value) if math.isfinite(value) else None
 
 
 @dataclass(frozen=True)
@@ -904,9 +950,9 @@ class AuthorityComparison:
             "n_constraints": {k: r.n_constraints for k, r in by.items()},
             "recheck_within_tolerances": {k: r.recheck.within_tolerances for k, r in by.items()},
             "static": {
-                "paper_roll_pct": self.paper_roll_pct,
-                "paper_elevator_pct": self.paper_elevator_pct,
-                "allocation_fraction": alloc if math.isfinite(alloc) else None,
+                "paper_roll_pct": _finite_or_none(self.paper_roll_pct),
+                "paper_elevator_pct": _finite_or_none(self.paper_elevator_pct),
+                "allocation_fraction": _finite_or_none(alloc),
             },
             "preset": self.preset,
             "lateral_offset_m": self.lateral_offset,
@@ -964,6 +1010,70 @@ def authority_comparison(
     )
 
 
+def approach_encounter(approach, terms: str, duration: float) -> Encounter:
+    """The :class:`Encounter` of a simulation's approach (``studies.simulation.Approach``:
+    its body with ``terms`` and the inertial wind terms, start state, trim inputs, path,
+    field and field time) flown for ``duration`` [s]."""
+    path = approach.path
+    return Encounter(
+        body=approach.body_for(terms),
+        x0=frozen_array(approach.x0, (12,), "x0", StudyError),
+        inputs0=frozen_array(approach.inputs0, (approach.body.n_inputs,), "inputs0", StudyError),
+        field=approach.wind,
+        gamma=float(path.gamma),
+        origin_e=frozen_array(path.origin_e, (3,), "origin_e", StudyError),
+        chi=float(path.chi),
+        duration=float(duration),
+        time_offset=float(approach.time_offset),
+        label=str(approach.preset),
+    )
+
+
+def optimal_section(study, args=None) -> dict:
+    """The ``ocp`` entry of ``windshear simulate --optimal --json``: the OCP of every term
+    set of a ``studies.simulation.SimulationStudy``, each warm-started from that term set's
+    closed-loop flight (states, and the surface and thrust commands as inputs), over the
+    simulated duration, beside the static numbers of the same preset (None for a wind
+    file). ``aero`` and ``full`` are the same equations in a simulation (inertial terms on)
+    and share one solve. ``args`` is not used (the defaults of :func:`solve_encounter_ocp`).
+    """
+    from lateral.airplane import consistent_airplane
+    from studies.encounter import run_encounter
+
+    ap = study.approach
+    runs, done = [], {}
+    for terms, res in zip(study.terms, study.results, strict=True):
+        key = "full" if terms == "aero" else terms
+        if key not in done:
+            ws = Trajectory(res.time, res.state[:, :12], res.commands)
+            enc = approach_encounter(ap, terms, float(res.time[-1]))
+            done[key] = solve_encounter_ocp(enc, warm_start=ws, substeps=2)
+        runs.append(dataclasses.replace(done[key], terms=terms))
+    roll = elevator = alloc = math.nan
+    try:
+        co = consistent_airplane(ap.aircraft).coefficients
+        static = run_encounter(
+            preset=ap.preset,
+            aircraft=ap.aircraft,
+            coefficients=co,
+            lateral_offset=float(ap.path.coordinates(ap.x0[:3])[1]),
+        )
+        roll = static.authority.peak_roll_pct
+        elevator = static.authority.peak_elevator_pct
+        alloc = static.allocation.peak_fraction
+    except WindshearError as exc:  # a wind file: no named preset for the static study
+        log.info("no static authority numbers: %s", exc)
+    comp = AuthorityComparison(
+        ocp=tuple(runs),
+        paper_roll_pct=roll,
+        paper_elevator_pct=elevator,
+        static_allocation_fraction=alloc,
+        preset=str(ap.preset),
+        lateral_offset=float(ap.path.coordinates(ap.x0[:3])[1]),
+    )
+    return comp.summary()
+
+
 __all__ = [
     "STATES",
     "SURFACES",
@@ -977,6 +1087,9 @@ __all__ = [
     "Recheck",
     "numpy_flight",
     "solve_authority_ocp",
+    "solve_encounter_ocp",
+    "approach_encounter",
+    "optimal_section",
     "AuthorityComparison",
     "authority_comparison",
 ]

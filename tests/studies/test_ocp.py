@@ -136,3 +136,28 @@ def test_comparison_summary_has_the_interface_keys(airplane):
     assert s["static"]["paper_elevator_pct"] == static.authority.peak_elevator_pct
     with pytest.raises(dataclasses.FrozenInstanceError):
         comp.ocp[0].peak_fraction = 0.0
+
+
+def test_simulate_optimal_hook_warm_starts_from_the_closed_loop():
+    """Contract of ``windshear simulate --optimal``: ``optimal_section(study, args)`` gives
+    one OCP per simulated term set (``aero`` and ``full`` share the same equations there)
+    warm-started from that flight, over the simulated duration (4 s: 5 nodes)."""
+    from studies.ocp import optimal_section
+    from studies.simulation.study import run_simulation
+
+    study = run_simulation(
+        preset="vicroy",
+        wind=None,
+        name=None,
+        crossing_height=None,
+        aircraft="twin-jet-landing",
+        lateral_offset=0.0,
+        terms=("none", "full"),
+        duration=4.0,
+        dt=0.01,
+        progress=False,
+    )
+    s = optimal_section(study, None)
+    assert set(s["peak_fraction"]) == {"none", "full"}
+    assert s["n_variables"]["none"] == 5 * 12 + 5 * 4 + 1
+    assert all(s["recheck_within_tolerances"].values())
