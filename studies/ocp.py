@@ -40,6 +40,7 @@ import dataclasses
 import logging
 import math
 import time as _time
+import warnings
 from dataclasses import dataclass
 
 import casadi
@@ -542,6 +543,7 @@ def _wind_parameters(enc: Encounter, ref: Trajectory, dt: float, n: int, m: int)
 @dataclass(frozen=True)
 class _Nlp:
     solver: object
+    warm_solver: object
     lbx: np.ndarray
     ubx: np.ndarray
     lbg: np.ndarray
@@ -610,6 +612,19 @@ def _build_nlp(enc: Encounter, tol: Tolerances, cols, dt, n, m, lower, upper, op
     }
     opts["ipopt"].update(options or {})
     solver = casadi.nlpsol("authority_ocp", "ipopt", nlp, opts)
+    # the re-linearised solves start at the previous optimum with its multipliers
+    warm = {**opts, "ipopt": {**opts["ipopt"]}}
+    warm["ipopt"].update(
+        {
+            "warm_start_init_point": "yes",
+            "mu_init": 1e-6,
+            "warm_start_bound_push": 1e-9,
+            "warm_start_slack_bound_push": 1e-9,
+            "warm_start_mult_bound_push": 1e-9,
+            "max_iter": 150,
+        }
+    )
+    warm_solver = casadi.nlpsol("authority_ocp_warm", "ipopt", nlp, warm)
     inf = np.inf
     n_def, n_epi, n_du, n_path = nx * n, 3 * (n + 1), nu * n, 5 * n
     lbg = np.concatenate(
@@ -640,6 +655,7 @@ def _build_nlp(enc: Encounter, tol: Tolerances, cols, dt, n, m, lower, upper, op
 
     return _Nlp(
         solver=solver,
+        warm_solver=warm_solver,
         lbx=lbx,
         ubx=ubx,
         lbg=lbg,
@@ -843,6 +859,8 @@ def solve_encounter_ocp(
     nlp = _build_nlp(enc, tol, cols, dt, n, substeps, lower, upper, ipopt_options)
     iterations, elapsed = 0, 0.0
     xs, us_c, t_opt = xs_ws, us_ws, min(max(t_ws, 1e-3), 1.0)
+    sol: dict = {}
+    relinearised = 0
     for _ in range(int(relinearisations) + 1):
         p_wind = _wind_parameters(enc, ref, dt, n, substeps)
         xref = ref.states
@@ -850,17 +868,33 @@ def solve_encounter_ocp(
         p = np.concatenate([xref.reshape(-1), pw.reshape(-1, order="F")])
         w0 = nlp.pack(xs, us_c, t_opt, xref)  # zero offset: the start is the reference
         tic = _time.perf_counter()
-        sol = nlp.solver(x0=w0, p=p, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+        bounds = {"lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": nlp.lbg, "ubg": nlp.ubg}
+        if iterations:
+            solver = nlp.warm_solver
+            sol = solver(x0=w0, p=p, lam_x0=sol["lam_x"], lam_g0=sol["lam_g"], **bounds)
+        else:
+            solver = nlp.solver
+            sol = solver(x0=w0, p=p, **bounds)
         elapsed += _time.perf_counter() - tic
-        stats = nlp.solver.stats()
+        stats = solver.stats()
         iterations += int(stats.get("iter_count", 0))
         status = stats.get("return_status", "?")
+        if iterations > stats.get("iter_count", 0) and not stats.get("success", False):
+            # a re-linearised solve that does not converge: keep the previous optimum (its
+            # wind is the linearisation about the solve before; the re-check says how good)
+            warnings.warn(
+                f"the re-linearised authority OCP ({body.terms}) did not converge (ipopt: "
+                f"{status}); keeping the previous solution",
+                stacklevel=2,
+            )
+            break
         xs, us_c, t_opt = nlp.unpack(sol["x"], xref)
         if not stats.get("success", False):
             if status in ("Infeasible_Problem_Detected", "Restoration_Failed"):
                 raise StudyError(_infeasible_message(enc, tol, status, xs, times))
             raise StudyError(f"the authority OCP failed (ipopt: {status})")
         ref = Trajectory(times, xs, us_c)
+        relinearised += 1
         log.info(
             "OCP %s: t = %.4f after %d iterations, %.1f s (%s)",
             body.terms,

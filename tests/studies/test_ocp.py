@@ -76,9 +76,12 @@ def test_gradient_terms_enter_the_casadi_equations(airplane):
 
 @pytest.fixture(scope="module")
 def short_ocp(airplane):
-    """A short horizon (12 s at 1 s nodes) through the core of the Vicroy surrogate."""
+    """A short horizon (12 s at 1 s nodes) into the core of the Vicroy surrogate, with a
+    5 m glide-path tolerance: with the trim controls the downdraft takes the airplane 15 m
+    below the path in these 12 s, so the surfaces must work."""
     body = dataclasses.replace(airplane.rigid_body(terms="full"), wind_inertia=True)
-    return solve_authority_ocp(body, start=-600.0, duration=12.0, substeps=2)
+    tol = Tolerances(glide_path=5.0)
+    return solve_authority_ocp(body, start=-600.0, duration=12.0, substeps=2, tolerances=tol)
 
 
 def test_short_ocp_holds_its_constraints_in_the_numpy_model(short_ocp):
