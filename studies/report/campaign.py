@@ -97,7 +97,7 @@ def study_campaign(options, shared: dict) -> StudyOutput:
             f"{spec_data['campaign']['seed']}), computed with the campaign engine "
             "(windshear campaign), serially, into a Zarr store; summary rows in order: "
             + ", ".join(f"{i}: {n}" for i, n in enumerate(names))
-            + ". The command line runs the same on Dask (docs/campaigns.md)."
+            + ". The command line runs the same on Dask (see the campaign documentation)."
         ),
         figures=(
             ReportFigure(

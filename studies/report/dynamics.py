@@ -296,7 +296,7 @@ def study_dynamics(options, shared: dict) -> StudyOutput:
             )
             + " (calibrated [D]); flap spans, chords, the 25 % MAC c.g. [A]",
             "the inertial wind-rate terms come from -T dW/dt in the air-relative equations "
-            "(Etkin 1972; Frost and Bowles 1984) [R]; derivation in docs/theory.md",
+            "(Etkin 1972; Frost and Bowles 1984) [R]; derivation in the theory notes, section 8",
             "frozen-path analysis: the earth-axis gradient at each path point, resolved at "
             "the model's reference attitude, no wind at the c.g. [D]",
         ),
