@@ -37,8 +37,38 @@ SPEC = {
 THRESHOLDS = (9.0, 21.0)
 
 
+def _missing_extra() -> str | None:
+    """The first package of the optional campaign extra that is not installed, or None."""
+    import importlib.util
+
+    for name in ("xarray", "zarr", "threadpoolctl"):
+        if importlib.util.find_spec(name) is None:
+            return name
+    return None
+
+
 def study_campaign(options, shared: dict) -> StudyOutput:
     """The appendix campaign: distributions, exceedance and the worst case's replay."""
+    missing = _missing_extra()
+    if missing is not None:
+        return StudyOutput(
+            title="Appendix: a worked campaign",
+            text=(
+                f"Not run: the campaign engine needs the optional campaign extra ({missing} "
+                "is not installed): pip install 'windshear[campaign]' and run the report again."
+            ),
+            comparisons=(
+                Comparison(
+                    "Campaign appendix",
+                    "(beyond the paper: one encounter only)",
+                    f"not run ({missing} not installed)",
+                    float("nan"),
+                    "n/a",
+                    "qualitative",
+                    "optional extra: pip install 'windshear[campaign]'",
+                ),
+            ),
+        )
     from studies.campaign import open_results, parse_spec, run_campaign
     from studies.campaign.analysis import summarise, worst_cases
     from studies.campaign.figures import figure_exceedance, figure_f_factor_authority

@@ -11,8 +11,11 @@ from studies.report.content import Comparison, ReportFigure, Series, StudyOutput
 
 #: Tracks flown: the paper's (through the axis) and one off it, where lateral gradients act.
 OFFSETS_M = (0.0, 300.0)
-#: Term sets flown (in a simulation 'full' is the same run as 'aero': see TERMS_NOTE).
+#: Term sets flown (in a simulation 'full' is the same run as 'aero': see TERMS_NOTE). On
+#: the paper's track there is no lateral gradient, so 'paper' (rolling moment only) is the
+#: 'none' run there and is flown off the axis only.
 TERMS = ("none", "paper", "aero")
+AXIS_TERMS = ("none", "aero")
 #: Peak figures shown (JSON name, label).
 FIGURES = (
     ("peak_bank_deg", "peak bank [deg]"),
@@ -93,7 +96,8 @@ def study_simulation(options, shared: dict) -> StudyOutput:
     comps, rows, figures = [], [], []
     dt = 0.02 if options.fast else 0.01
     for offset in OFFSETS_M:
-        study = run_simulation(preset=options.preset, lateral_offset=offset, terms=TERMS, dt=dt)
+        flown = AXIS_TERMS if offset == 0.0 else TERMS
+        study = run_simulation(preset=options.preset, lateral_offset=offset, terms=flown, dt=dt)
         doc = study.summary()
         runs = {r["terms"]: r for r in doc["runs"]}
         where = "the paper's track" if offset == 0.0 else f"a track {offset:.0f} m off the axis"
@@ -102,7 +106,7 @@ def study_simulation(options, shared: dict) -> StudyOutput:
                 f"Simulation ({options.preset}, {where}): do the gradient terms change what the "
                 "autopilot must do?",
                 "the question of the paper's conclusion (not answered there)",
-                "; ".join(f"{t}: {_fmt(runs[t])}" for t in TERMS),
+                "; ".join(f"{t}: {_fmt(runs[t])}" for t in flown),
                 runs["aero"]["peak_control_fraction"].get("aileron", math.nan),
                 "; ".join(
                     f"{d['terms']} - none: bank {d['peak_bank_deg']:+.2f} deg, aileron "
@@ -116,7 +120,7 @@ def study_simulation(options, shared: dict) -> StudyOutput:
                 + TERMS_NOTE,
             )
         )
-        for t in TERMS:
+        for t in flown:
             r = runs[t]
             rows.append(
                 [offset, TERMS.index(t), *(r[k] for k, _ in FIGURES)]
