@@ -117,8 +117,11 @@ def test_interrupted_on_the_cluster_and_resumed_equals_serial(
         )
     cut = open_results(tmp_path / "d.zarr")
     n_cut = int(cut.chunk_done.values.sum())
-    # chunks that finished while the interruption was handled are kept too
-    assert 2 <= n_cut < 24
+    # chunks that finished while the interruption was handled are kept too; on an idle
+    # machine every chunk may already be done on the workers by then (all 24 kept, nothing
+    # lost): the resume then computes nothing, and the serial test in test_campaign.py
+    # covers a resume that computes the rest deterministically
+    assert 2 <= n_cut <= 24
     resumed = run_campaign(
         spec(samples=24), tmp_path / "d.zarr", client=two_workers, progress=False
     )
