@@ -17,14 +17,19 @@ distributed = pytest.importorskip("distributed")
 pytestmark = pytest.mark.slow
 
 
-def spec(samples=8, chunk_size=2):
+#: Path spacing of the long campaign [m]: fine enough that its chunks take long enough on an
+#: idle machine for a kill to land while chunks are still running (200 m did not always).
+LONG_SPACING = 50.0
+
+
+def spec(samples=8, chunk_size=2, spacing=200.0):
     return parse_spec(
         {
             "campaign": {
                 "design": "lhs",
                 "samples": samples,
                 "seed": 11,
-                "spacing_m": 200.0,
+                "spacing_m": spacing,
                 "chunk_size": chunk_size,
             },
             "lattice": {"n_chord": 2, "n_span": 6},
@@ -66,7 +71,7 @@ def long_reference(tmp_path_factory):
     # 24 chunks of 2 cases: long enough (about a second of work) that an interruption
     # or a killed worker lands while chunks are still running
     path = tmp_path_factory.mktemp("long") / "serial.zarr"
-    run_campaign(spec(samples=24), path, serial=True, progress=False)
+    run_campaign(spec(samples=24, spacing=LONG_SPACING), path, serial=True, progress=False)
     return values(path)
 
 
@@ -109,7 +114,7 @@ def test_interrupted_on_the_cluster_and_resumed_equals_serial(
 
     with pytest.raises(KeyboardInterrupt):
         run_campaign(
-            spec(samples=24),
+            spec(samples=24, spacing=LONG_SPACING),
             tmp_path / "d.zarr",
             client=two_workers,
             progress=False,
@@ -123,7 +128,10 @@ def test_interrupted_on_the_cluster_and_resumed_equals_serial(
     # covers a resume that computes the rest deterministically
     assert 2 <= n_cut <= 24
     resumed = run_campaign(
-        spec(samples=24), tmp_path / "d.zarr", client=two_workers, progress=False
+        spec(samples=24, spacing=LONG_SPACING),
+        tmp_path / "d.zarr",
+        client=two_workers,
+        progress=False,
     )
     assert resumed.n_computed == 48 - 2 * n_cut
     assert_same_bits(long_reference, values(tmp_path / "d.zarr"))
@@ -133,7 +141,7 @@ def test_a_worker_killed_mid_task_is_retried_and_the_result_unchanged(
     tmp_path, two_workers, long_reference
 ):
     # runs after the other cluster tests (file order): it leaves a restarted worker behind
-    s = spec(samples=24)
+    s = spec(samples=24, spacing=LONG_SPACING)
     killed = []
     client = two_workers
 
