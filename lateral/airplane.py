@@ -188,8 +188,12 @@ def paper_airplane() -> Airplane:
 
 def lift_coefficient(data: AirplaneData) -> float:
     """Level-flight lift coefficient ``W / (q S)`` of the lateral data's condition."""
+    from aero.trim import level_flight_lift_coefficient
+
     c = data.condition
-    return data.mass.mass * c.g / (c.q * data.geometry.S)
+    return level_flight_lift_coefficient(
+        data.mass.mass * c.g, rho=c.rho, V=c.V, S_ref=data.geometry.S
+    )
 
 
 def consistent_airplane(aircraft: str | Aircraft = "twin-jet-landing") -> Airplane:

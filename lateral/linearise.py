@@ -23,6 +23,7 @@ import math
 import control
 import numpy as np
 
+from lateral.model import rotation_body_to_stability
 from lateral.rigid_body import (
     CALM,
     RigidBody,
@@ -33,7 +34,6 @@ from lateral.rigid_body import (
     euler_rate_matrix,
     forces_moments,
     skew,
-    stability_rotation,
     state_derivative,
 )
 
@@ -93,7 +93,7 @@ def _force_moment_gradients(body: RigidBody, ad, c):
     a = body.aero
     qs = ad.qbar * a.S
     F_b, M_b = forces_moments(body, ad, c)
-    R = stability_rotation(ad.alpha)
+    R = rotation_body_to_stability(ad.alpha)
     ca, sa = math.cos(ad.alpha), math.sin(ad.alpha)
     d_rot = np.array([[-sa, 0.0, ca], [0.0, 0.0, 0.0], [-ca, 0.0, -sa]])
     F_s = np.array([-c[1], c[2], -c[0]]) * qs

@@ -69,6 +69,7 @@ import numpy as np
 from aero.checks import frozen_array
 from aero.coefficients import AeroCoefficients
 from aero.errors import LateralModelError
+from lateral.model import rotation_body_to_stability
 
 STATES: tuple[str, ...] = (
     "x_n", "y_e", "z_d", "u", "v", "w", "p", "q", "r", "phi", "theta", "psi",
@@ -121,12 +122,6 @@ def euler_rate_matrix(phi: float, theta: float) -> np.ndarray:
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     return np.array([[1.0, 0.0, -st], [0.0, cf, sf * ct], [0.0, -sf, cf * ct]])
-
-
-def stability_rotation(alpha: float) -> np.ndarray:
-    """R with ``x_s = R x_b`` (about y by alpha [rad])."""
-    c, s = math.cos(alpha), math.sin(alpha)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 @dataclass(frozen=True)
@@ -366,7 +361,7 @@ def forces_moments(body: RigidBody, ad: AirData, c) -> tuple[np.ndarray, np.ndar
     a = body.aero
     qs = ad.qbar * a.S
     F_s = np.array([-c[1], c[2], -c[0]]) * qs
-    F_b = stability_rotation(ad.alpha).T @ F_s
+    F_b = rotation_body_to_stability(ad.alpha).T @ F_s
     M_b = qs * np.array([a.b * c[3], a.cbar * c[4], a.b * c[5]])
     return F_b, M_b
 

@@ -48,6 +48,7 @@ import numpy as np
 from aero.coefficients import AeroCoefficients, Reference
 from aero.errors import LateralModelError
 from lateral.model import FRAMES, TERMS, ShearTerms, rotation_body_to_stability
+from lateral.rigid_body import earth_to_body  # noqa: F401  (one DCM; re-exported here)
 
 #: Rows of AeroCoefficients used here: C_Y, C_l, C_n (all referred to the span b).
 _ROWS = (2, 3, 5)
@@ -60,17 +61,6 @@ def _skew(w) -> np.ndarray:
     out[..., 1, 0], out[..., 1, 2] = w[..., 2], -w[..., 0]
     out[..., 2, 0], out[..., 2, 1] = -w[..., 1], w[..., 0]
     return out
-
-
-def earth_to_body(phi: float, theta: float, psi: float) -> np.ndarray:
-    """Direction-cosine matrix T (3-2-1 Euler angles [rad]): ``x_b = T x_e``."""
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    r1 = np.array([[1, 0, 0], [0, cf, sf], [0, -sf, cf]])
-    r2 = np.array([[ct, 0, -st], [0, 1, 0], [st, 0, ct]])
-    r3 = np.array([[cp, sp, 0], [-sp, cp, 0], [0, 0, 1]])
-    return r1 @ r2 @ r3
 
 
 def check_gradient(G_e, name: str = "G_e") -> np.ndarray:

@@ -61,14 +61,7 @@ def run_path_modes(
         spacing=spacing,
     )
     r = study.result
-    modes = path_modes(
-        plane.model,
-        plane.coefficients,
-        r.G_e,
-        r.time,
-        terms=terms,
-        reference_attitude=plane.reference_attitude,
-    )
+    modes = plane_path_modes(plane, r, terms)
     return PathModesStudy(preset=preset, airplane=plane, terms=terms, result=r, modes=modes)
 
 
@@ -95,46 +88,52 @@ def _span(x) -> tuple[float, float]:
     return float(np.nanmin(x)), float(np.nanmax(x))
 
 
+def plane_sweep(plane: Airplane, gradient: str, closure: str, terms: str, values):
+    """:func:`lateral.sweep.sweep_gradient` of ``plane`` (its model, coefficients and
+    reference attitude)."""
+    return sweep_gradient(
+        plane.model,
+        plane.coefficients,
+        gradient=gradient,
+        values=values,
+        closure=closure,
+        terms=terms,
+        reference_attitude=plane.reference_attitude,
+    )
+
+
+def plane_path_modes(plane: Airplane, path: EncounterResult, terms: str) -> PathModes:
+    """:func:`lateral.pathmodes.path_modes` of ``plane`` along the encounter ``path``."""
+    return path_modes(
+        plane.model,
+        plane.coefficients,
+        path.G_e,
+        path.time,
+        terms=terms,
+        reference_attitude=plane.reference_attitude,
+    )
+
+
 def model_rows(
-    path: EncounterResult, *, models=("paper", "consistent"), terms=("paper", "aero", "full")
+    path: EncounterResult,
+    *,
+    models=("paper", "consistent"),
+    terms=("paper", "aero", "full"),
+    paths: dict | None = None,
 ) -> tuple[ModelRow, ...]:
     """The 15-25 % comparison for each model and term set, over the paper's range and
     along ``path``. ``path_dutch_roll_valid``: share of the path points where the Dutch
     roll's frozen eigenvalue is valid (:data:`lateral.pathmodes.VALIDITY_FACTOR`), among
-    the strong-gradient points (``|G| >= 0.5 max |G|``)."""
+    the strong-gradient points (``|G| >= 0.5 max |G|``). ``paths``: the path modes by
+    (model, terms) if already computed (:func:`plane_path_modes`), else computed here."""
     values = np.linspace(*REPRESENTATIVE, 55)
     rows = []
     for name in models:
         plane = airplane(name)
         for t in terms:
-            sw = sweep_gradient(
-                plane.model,
-                plane.coefficients,
-                gradient="W_Z",
-                values=values,
-                closure=CLOSURE,
-                terms=t,
-                reference_attitude=plane.reference_attitude,
-            )
-            ch = mode_changes(sw, plane.model)
-            sw_x = sweep_gradient(
-                plane.model,
-                plane.coefficients,
-                gradient="W_X",
-                values=values,
-                closure="none",
-                terms=t,
-                reference_attitude=plane.reference_attitude,
-            )
-            ch_x = mode_changes(sw_x, plane.model)
-            pm = path_modes(
-                plane.model,
-                plane.coefficients,
-                path.G_e,
-                path.time,
-                terms=t,
-                reference_attitude=plane.reference_attitude,
-            )
+            ch = mode_changes(plane_sweep(plane, "W_Z", CLOSURE, t, values), plane.model)
+            ch_x = mode_changes(plane_sweep(plane, "W_X", "none", t, values), plane.model)
+            pm = (paths or {}).get((name, t)) or plane_path_modes(plane, path, t)
             dr = pm.codes == 0
             valid = np.any(pm.frozen_valid & dr, axis=1)[pm.strong]
             rows.append(

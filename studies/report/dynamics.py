@@ -38,20 +38,12 @@ def _linearisation_check(plane) -> float:
 def _ordinary_spiral(plane) -> Comparison:
     """dW/dZ alone (no closure): C_l_psi = 0, so the slow roots stay the uncoupled spiral
     and heading; C_l_phi moves the spiral root. Where is it divergent?"""
-    from lateral.sweep import sweep_gradient
+    from studies.dynamics import plane_sweep
 
     values = np.linspace(-0.3, 0.3, 121)
     rows = []
     for t in ("paper", "aero", "full"):
-        sw = sweep_gradient(
-            plane.model,
-            plane.coefficients,
-            gradient="W_Z",
-            values=values,
-            closure="none",
-            terms=t,
-            reference_attitude=plane.reference_attitude,
-        )
+        sw = plane_sweep(plane, "W_Z", "none", t, values)
         coupled = bool(np.any(sw.names == "spiral_yaw"))
         spiral = np.where(sw.names == "spiral", sw.eigenvalues.real, np.nan)
         unstable = np.nanmax(spiral, axis=1) > 1e-9
@@ -90,14 +82,20 @@ def study_dynamics(options, shared: dict) -> StudyOutput:
     """The paper-faithful and the consistent model side by side (see module docstring)."""
     from lateral.airplane import consistent_airplane, paper_airplane
     from lateral.modemap import STRUCTURES, mode_map, slow_mode_claims
-    from lateral.pathmodes import VALIDITY_FACTOR, path_modes
-    from studies.dynamics import REPRESENTATIVE, model_rows
+    from lateral.pathmodes import VALIDITY_FACTOR
+    from studies.dynamics import REPRESENTATIVE, model_rows, plane_path_modes
     from studies.encounter import run_encounter
     from studies.report.figures.dynamics import plot_path_modes
 
     paper, consistent = paper_airplane(), consistent_airplane()
     path = run_encounter(preset=options.preset, coefficients=consistent.coefficients).result
-    rows = model_rows(path)
+    # the frozen path modes once, for the rows and the figure
+    paths = {
+        (plane.name, t): plane_path_modes(plane, path, t)
+        for plane in (paper, consistent)
+        for t in ("paper", "aero", "full")
+    }
+    rows = model_rows(path, paths=paths)
     comps = []
     comps.append(
         Comparison(
@@ -189,17 +187,6 @@ def study_dynamics(options, shared: dict) -> StudyOutput:
             )
         )
     comps.append(_ordinary_spiral(consistent))
-    paths = {}
-    for plane in (paper, consistent):
-        for t in ("paper", "aero", "full"):
-            paths[(plane.name, t)] = path_modes(
-                plane.model,
-                plane.coefficients,
-                path.G_e,
-                path.time,
-                terms=t,
-                reference_attitude=plane.reference_attitude,
-            )
     pm = paths[("consistent", "full")]
     slow_valid = float(np.mean(np.all(pm.frozen_valid | (pm.codes < 2), axis=1)[pm.strong]))
     comps.append(
