@@ -235,7 +235,8 @@ def open_results(path, *, load: bool = True):
     path : path-like
         The store (``--out`` of the campaign).
     load : bool, keyword, default True
-        Read everything into memory (False: lazy, Dask-backed).
+        Read everything into memory as numpy arrays, without Dask (False: lazy,
+        Dask-backed).
 
     Raises
     ------
@@ -246,9 +247,10 @@ def open_results(path, *, load: bool = True):
     path = Path(path)
     if not path.is_dir() or _read_hash(path) is None:
         raise StudyError(f"{path} is not a campaign store")
-    raw = xr.open_zarr(str(path), consolidated=False)
-    if load:
-        raw = raw.load()
+    if load:  # plain numpy arrays, read at once: Dask is neither needed nor imported
+        raw = xr.open_zarr(str(path), consolidated=False, chunks=None).load()
+    else:
+        raw = xr.open_zarr(str(path), consolidated=False)
     table = raw["metrics"]
     out = xr.Dataset(coords={k: v for k, v in raw.coords.items() if "metric" not in v.dims})
     for j, name in enumerate(raw["metric"].values):

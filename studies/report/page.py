@@ -327,8 +327,13 @@ def _start_separate(children: StudyChildren, studies, options, bar) -> set[str]:
     if not children.active:
         return set()
     separate = [(name, study) for name, study in studies if is_separate(study)]
-    # those that need nothing computed first start first: the second core is busy sooner
-    for name, study in sorted(separate, key=lambda s: s[1].before_fork is not None):
+
+    def stage(study) -> int:
+        # those that need nothing computed first start first (the second core is busy
+        # sooner), those that inherit the preparations last
+        return 2 if study.inherits_preparation else int(study.before_fork is not None)
+
+    for name, study in sorted(separate, key=lambda s: stage(s[1])):
         if study.before_fork is not None:
             bar.set_postfix_str(f"{name} (preparing)")
             study.before_fork(options)

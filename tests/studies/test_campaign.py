@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import itertools
 import math
 
@@ -315,6 +316,29 @@ def test_roll_authority_is_mirror_symmetric_and_vanishes_on_the_axis(tmp_path):
     assert ds.peak_elevator_authority_pct.values[0] == pytest.approx(
         ds.peak_elevator_authority_pct.values[2], rel=1e-9
     )
+
+
+def test_loaded_results_are_plain_arrays_equal_to_the_lazy_ones(tmp_path):
+    # open_results(load=True) reads the store without Dask (plain numpy: a serial campaign
+    # and the report's appendix need no Dask); it must hold the same values, coordinates
+    # and attributes as the lazy, Dask-backed reading loaded afterwards
+    d = {
+        "campaign": {
+            "design": "grid",
+            "spacing_m": 100.0,
+            "chunk_size": 2,
+            "metrics": ["peak_roll_authority_pct", "peak_elevator_authority_pct"],
+        },
+        "lattice": dict(LATTICE),
+        "parameters": {"lateral_offset_m": {"values": [0.0, 300.0, 600.0]}},
+    }
+    run_campaign(parse_spec(d), tmp_path / "s.zarr", serial=True, progress=False)
+    loaded = open_results(tmp_path / "s.zarr")
+    lazy = open_results(tmp_path / "s.zarr", load=False)
+    assert all(isinstance(v.data, np.ndarray) for v in loaded.variables.values())
+    if importlib.util.find_spec("dask") is not None:
+        assert not isinstance(lazy["peak_roll_authority_pct"].data, np.ndarray)
+    assert loaded.identical(lazy.load())
 
 
 def test_an_ellipse_along_the_track_keeps_the_mirror_symmetry(tmp_path):

@@ -132,3 +132,30 @@ print(open(sys.argv[1] + "/index.html").read().count("100.0"))
     )
     assert run.returncode == 0, run.stderr
     assert int(run.stdout) >= 1
+
+
+_PREPARED = {"mark": "not prepared"}
+
+
+def _prepare(options):
+    _PREPARED["mark"] = "prepared"
+
+
+def _reports_mark(options, shared):
+    return StudyOutput(title="mark", text=_PREPARED["mark"])
+
+
+@needs_fork
+@pytest.mark.parametrize(("inherits", "seen"), [(True, "prepared"), (False, "not prepared")])
+def test_a_study_that_inherits_the_preparation_forks_after_it(tmp_path, inherits, seen):
+    # the lateral study is forked after the simulation's preparation so that it inherits
+    # python-control (loaded there) instead of loading it again; a child sees what the
+    # report's process had done before the fork, so the mark tells the order
+    _PREPARED["mark"] = "not prepared"
+    studies = [
+        ("m", separate(_reports_mark, inherits_preparation=inherits)),
+        ("p", separate(_other, before_fork=_prepare)),
+    ]
+    build_report(tmp_path / "r", studies=studies, progress=False)
+    page = (tmp_path / "r" / "index.html").read_text()
+    assert f"<p>{seen}</p>" in page
