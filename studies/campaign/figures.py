@@ -11,6 +11,10 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from aero.errors import StudyError
+from studies.layout import Margins, panels
+
+#: Fixed layout of every campaign figure: one row of panels under a suptitle.
+MARGINS = Margins(left=0.7, top=0.45, wspace=0.75)
 
 #: The authority measures drawn, with their axis labels and the factor to percent.
 AUTHORITY_METRICS: tuple[tuple[str, str, float], ...] = (
@@ -51,8 +55,8 @@ def _present(ds) -> list[tuple[str, str, float]]:
 def figure_distributions(ds, *, bins: int = 30) -> Figure:
     """Histograms of each authority measure over the campaign, one colour per aircraft."""
     metrics = _present(ds)
-    fig = Figure(figsize=(4.2 * len(metrics), 3.4), layout="constrained")
-    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
+    fig = Figure(figsize=(4.2 * len(metrics), 3.4))
+    axes = panels(fig, 1, len(metrics), margins=MARGINS, squeeze=False)[0]
     marks = _paper_marks()
     for ax, (name, label, scale) in zip(axes, metrics, strict=True):
         for a, x in _groups(ds, name, scale):
@@ -78,8 +82,8 @@ def figure_exceedance(ds) -> Figure:
     reach) count as reaching every x.
     """
     metrics = _present(ds)
-    fig = Figure(figsize=(4.2 * len(metrics), 3.4), layout="constrained")
-    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
+    fig = Figure(figsize=(4.2 * len(metrics), 3.4))
+    axes = panels(fig, 1, len(metrics), margins=MARGINS, squeeze=False)[0]
     marks = _paper_marks()
     done = ds["case_status"].values == 1
     for ax, (name, label, scale) in zip(axes, metrics, strict=True):
@@ -127,8 +131,8 @@ def figure_f_factor_authority(ds) -> Figure:
     if x_name is None:
         raise StudyError("the results hold no F-factor metric (peak_f_factor, peak_f_factor_1km)")
     metrics = _present(ds)
-    fig = Figure(figsize=(4.2 * len(metrics), 3.6), layout="constrained")
-    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
+    fig = Figure(figsize=(4.2 * len(metrics), 3.6))
+    axes = panels(fig, 1, len(metrics), margins=MARGINS, squeeze=False)[0]
     done = ds["case_status"].values == 1
     aircraft = np.asarray(ds["aircraft"].values, dtype=object)
     x = np.asarray(ds[x_name].values, dtype=np.float64)

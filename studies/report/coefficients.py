@@ -141,8 +141,10 @@ def study_coefficients(options: ReportOptions, shared: dict) -> StudyOutput:
     )
     from matplotlib.figure import Figure
 
-    fig_beta = Figure(figsize=(10, 4), layout="constrained")
-    ax_l, ax_m = fig_beta.subplots(1, 2)
+    from studies.layout import Margins, panels
+
+    fig_beta = Figure(figsize=(10, 4))
+    ax_l, ax_m = panels(fig_beta, 1, 2, margins=Margins(left=1.05, top=0.35, wspace=0.5))
     for k, g in enumerate(PITCH_GROUP):
         ax_l.plot(SIDESLIP_DEG, cross_l[:, k], "o-", ms=3, label=f"C_l_{g}")
     for k, g in enumerate(LATERAL_GROUP):

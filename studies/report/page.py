@@ -33,7 +33,7 @@ from studies.report.content import (
     Study,
     StudyOutput,
 )
-from studies.report.figures.render import BackgroundRenderer, png_bytes
+from studies.report.figures.render import BackgroundRenderer, draw_png
 from studies.report.folder import OutputFolder
 from studies.report.parallel import StudyChildren, is_separate
 
@@ -210,11 +210,12 @@ def _render_files(
     *,
     progress: bool,
     renderer: BackgroundRenderer | None = None,
-    drawn: dict[str, bytes] | None = None,
-) -> dict[str, bytes | str]:
+    drawn: dict[str, tuple[bytes, str]] | None = None,
+) -> tuple[dict[str, bytes | str], dict[str, str]]:
     """Every file of the report (PNGs, CSVs, the page) by name, in memory (the PNGs that
     ``renderer`` drew in the background collected from it, with those already ``drawn``
-    by the separate studies' processes; the others drawn here)."""
+    by the separate studies' processes; the others drawn here), and each figure's layout
+    by stem (:func:`studies.report.figures.render.draw_png`)."""
     from tqdm import tqdm
 
     figures = [fig for study in outputs for fig in study.figures]
@@ -227,6 +228,7 @@ def _render_files(
     )
     files: dict[str, bytes | str] = {}
     pngs: dict[str, bytes] = {}
+    layouts: dict[str, str] = {}
     with bar:
         drawn = dict(drawn or {})
         bar.update(len(drawn))
@@ -236,10 +238,10 @@ def _render_files(
             if fig.stem in pngs:
                 raise StudyError(f"two figures share the file name {fig.stem!r}")
             if fig.stem in drawn:
-                pngs[fig.stem] = drawn[fig.stem]
+                pngs[fig.stem], layouts[fig.stem] = drawn[fig.stem]
             else:
                 bar.set_postfix_str(f"{fig.stem}.png")
-                pngs[fig.stem] = png_bytes(fig.figure)
+                pngs[fig.stem], layouts[fig.stem] = draw_png(fig.figure)
                 bar.update()
             files[f"{fig.stem}.png"] = pngs[fig.stem]
         for s in series:
@@ -250,7 +252,7 @@ def _render_files(
         bar.set_postfix_str("index.html")
         files["index.html"] = render_html(outputs, pngs, options)
         bar.update()
-    return files
+    return files, layouts
 
 
 def _load_numba_first(studies) -> None:
@@ -285,9 +287,10 @@ def _one_blas_thread():
         yield
 
 
-def _run_studies(bar, studies, options, shared, outputs, wall, renderer, progress) -> dict:
+def _run_studies(bar, studies, options, shared, outputs, wall, renderer, progress) -> tuple:
     """Each study (the separate ones in child processes, started first; the others here, in
-    turn, their figures to the renderer), then the files of the page."""
+    turn, their figures to the renderer), then the files of the page and the figures'
+    layouts (as :func:`_render_files`)."""
     children = StudyChildren(enabled=renderer.active)
     try:
         elsewhere = _start_separate(children, studies, options, bar)
@@ -304,7 +307,7 @@ def _run_studies(bar, studies, options, shared, outputs, wall, renderer, progres
             if len({f.stem for f in figures}) == len(figures):
                 renderer.submit(figures)  # (a repeated name is reported below)
             bar.update()
-        drawn: dict[str, bytes] = {}
+        drawn: dict[str, tuple[bytes, str]] = {}
         for name in elsewhere:
             bar.set_postfix_str(f"{name} (own process)")
             done[name], pngs, wall[name] = children.result(name)
@@ -313,13 +316,15 @@ def _run_studies(bar, studies, options, shared, outputs, wall, renderer, progres
         outputs.extend(done[name] for name, _ in studies)
         bar.close()
         t_written = time.perf_counter()
-        files = _render_files(outputs, options, progress=progress, renderer=renderer, drawn=drawn)
+        files, layouts = _render_files(
+            outputs, options, progress=progress, renderer=renderer, drawn=drawn
+        )
         interrupt.check()  # nothing is written after a Ctrl-C
     finally:
         children.close()  # nothing left running if a study failed
         renderer.close()
     wall["writing"] = time.perf_counter() - t_written
-    return files
+    return files, layouts
 
 
 def _start_separate(children: StudyChildren, studies, options, bar) -> set[str]:
@@ -385,7 +390,9 @@ def build_report(
     renderer = BackgroundRenderer()
     bar = tqdm(total=len(studies), desc="windshear report", unit="study", disable=not progress)
     with _one_blas_thread():
-        files = _run_studies(bar, studies, options, shared, outputs, wall, renderer, progress)
+        files, layouts = _run_studies(
+            bar, studies, options, shared, outputs, wall, renderer, progress
+        )
     wall["total"] = time.perf_counter() - started
     manifest = {
         MANIFEST_MARKER: True,
@@ -397,6 +404,7 @@ def build_report(
             **{s.title: s.inputs for s in outputs if s.inputs},
         },
         "wall_time_s": wall,
+        "figure_layouts": layouts,
         "data_files_sha256": data_file_hashes(),
         "comparisons": [c.__dict__ for s in outputs for c in s.comparisons],
     }

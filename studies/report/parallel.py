@@ -26,7 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from studies.report.content import ReportFigure, StudyOutput
-from studies.report.figures.render import png_bytes, start_method
+from studies.report.figures.render import draw_png, start_method
 
 
 @dataclass(frozen=True)
@@ -91,8 +91,9 @@ class StudyChildren:
         send.close()
         self._jobs[name] = (receive, proc)
 
-    def result(self, name: str) -> tuple[StudyOutput, dict[str, bytes], float]:
-        """The output, PNG bytes by stem and wall time [s] of the study ``name``.
+    def result(self, name: str) -> tuple[StudyOutput, dict[str, tuple[bytes, str]], float]:
+        """The output, (PNG bytes, layout) by stem (:func:`draw_png`) and wall time [s] of
+        the study ``name``.
 
         The child's warnings are issued here, in this process (so the command line says
         each once and lists it in its JSON); its error is raised here: an input error as
@@ -147,7 +148,7 @@ def _run_in_child(send, study, options) -> None:
             # every warning is recorded; this process's filters apply when it is issued
             warnings.simplefilter("always")
             output = study(options, {})
-            pngs = {f.stem: png_bytes(f.figure) for f in output.figures}
+            pngs = {f.stem: draw_png(f.figure) for f in output.figures}
         wall = time.perf_counter() - t0
         bare = tuple(ReportFigure(f.stem, None, f.caption) for f in output.figures)
         said = [(w.category, str(w.message)) for w in caught]

@@ -101,6 +101,15 @@ def test_table_numbers_equal_the_computed_values(report):
     assert any(k.startswith("aero/data/") for k in manifest["data_files_sha256"])
 
 
+def test_every_figure_fits_its_fixed_layout_at_the_first_drawing(report):
+    out, result, _ = report
+    layouts = json.loads((out / "manifest.json").read_text())["figure_layouts"]
+    assert set(layouts) == {f.stem for s in result.studies for f in s.figures}
+    # margins that had to grow cost a second drawing (or more): the defaults must fit at
+    # once; one figure (Fig. 8) sets its axes itself and has no layout to check
+    assert {k: v for k, v in layouts.items() if v != "fixed"} == {"fig8_lifting_line": "none"}
+
+
 def test_baseline_row_matches_to_four_figures_and_says_by_construction(report):
     _, result, _ = report
     rows = {c.item: c for s in result.studies for c in s.comparisons}

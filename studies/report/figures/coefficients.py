@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 
 from aero.coefficients import COLUMNS, ROWS, AeroCoefficients
 from aero.errors import StudyError
+from studies.layout import Margins, panels
 
 #: Moment rows shown in Fig. 3.
 MOMENT_ROWS = ("C_l", "C_m", "C_n")
@@ -105,8 +106,9 @@ def plot_shear_moment_bars(configs: Sequence[AeroCoefficients], labels: Sequence
         3 x 2 axes: rows C_l, C_m, C_n; columns C [per rad], D [-].
     """
     _check(configs, labels)
-    fig = Figure(figsize=(10.0, 8.0), layout="constrained")
-    axes = fig.subplots(3, 2, sharex=True)
+    fig = Figure(figsize=(10.0, 8.0))
+    margins = Margins(left=0.9, top=0.7, wspace=1.0, hspace=0.2)
+    axes = panels(fig, 3, 2, margins=margins, sharex=True)
     x = np.arange(len(COLUMNS))
     n = len(configs)
     width = 0.8 / n

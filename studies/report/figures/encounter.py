@@ -23,6 +23,7 @@ from studies.encounter import (
     PAPER_RANGES,
     EncounterResult,
 )
+from studies.layout import Margins, panels
 
 _MOMENTS = (("C_l", 3, "rolling"), ("C_m", 4, "pitching"), ("C_n", 5, "yawing"))
 
@@ -65,8 +66,8 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
     vel = np.asarray(vel).reshape(n_h, n_x, 3)
     along = vel[..., 0] * math.cos(chi) + vel[..., 1] * math.sin(chi)
     up = -vel[..., 2]
-    fig = Figure(figsize=(8.0, 4.2), layout="constrained")
-    ax = fig.add_subplot()
+    fig = Figure(figsize=(8.0, 4.2))
+    ax = panels(fig, margins=Margins(left=0.75, right=0.8, top=0.35))
     lim = float(np.max(np.abs(up))) or 1.0
     # Round levels (..., -2, 0, 2, ... m/s), not 21 divisions of the field's own maximum.
     levels = MaxNLocator(nbins=20, symmetric=True).tick_values(-lim, lim)
@@ -112,8 +113,9 @@ def figure_air_data(result: EncounterResult) -> Figure:
     lowers alpha): -13..3 deg, as the panel says.
     """
     _check(result, EncounterResult, "result")
-    fig = Figure(figsize=(8.0, 7.0), layout="constrained")
-    axs = fig.subplots(3, 1, sharex=True)
+    fig = Figure(figsize=(8.0, 7.0))
+    margins = Margins(left=0.8, right=0.9, top=0.35, hspace=0.4)
+    axs = panels(fig, 3, 1, margins=margins, sharex=True)
     axs[0].plot(result.s, result.V / KT)
     for v in PAPER_RANGES.tas_kt:
         axs[0].axhline(v, ls="--", color="0.5")
@@ -156,8 +158,8 @@ def figure_increments(result: EncounterResult) -> Figure:
     drawn as zero with a note giving its peak (round-off, not a signal).
     """
     _check(result, EncounterResult, "result")
-    fig = Figure(figsize=(8.0, 7.0), layout="constrained")
-    axs = fig.subplots(3, 1, sharex=True)
+    fig = Figure(figsize=(8.0, 7.0))
+    axs = panels(fig, 3, 1, margins=Margins(left=0.9, top=0.35, hspace=0.4), sharex=True)
     peaks = [float(np.abs(result.increments[:, row]).max()) for _, row, _ in _MOMENTS]
     largest = max(peaks)
     for ax, (name, row, word), peak in zip(axs, _MOMENTS, peaks, strict=True):
@@ -188,8 +190,8 @@ def figure_f_factor(result: EncounterResult) -> Figure:
     from aero.hazard import F_FACTOR_ALERT
 
     _check(result, EncounterResult, "result")
-    fig = Figure(figsize=(8.0, 3.8), layout="constrained")
-    ax = fig.add_subplot()
+    fig = Figure(figsize=(8.0, 3.8))
+    ax = panels(fig, margins=Margins(left=0.7, top=0.35))
     ax.plot(result.s, result.f_factor, label="F-factor")
     ax.plot(result.s, result.f_factor_1km, label="1-km average")
     ax.axhline(
@@ -213,8 +215,8 @@ def figure_offset_envelope(offsets, roll_pct, elevator_pct, *, chosen=None) -> F
     an envelope over tracks the paper did not fly (its track is offset 0).
     """
     offsets = np.asarray(offsets, dtype=float)
-    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
-    ax = fig.add_subplot()
+    fig = Figure(figsize=(7.0, 4.0))
+    ax = panels(fig, margins=Margins(left=0.6, right=1.9, top=0.35))
     ax.plot(offsets, roll_pct, "o-", ms=3, label="peak roll authority")
     ax.plot(offsets, elevator_pct, "s-", ms=3, label="peak elevator authority")
     ax.axhline(PAPER_PEAK_ROLL_PCT, ls="--", color="C0", lw=0.8, label="paper: roll 9 %")
@@ -233,8 +235,9 @@ def figure_authority(authority: PaperAuthority, result: EncounterResult) -> Figu
     """Percent of roll (Fig. 6) and elevator (Fig. 7) authority, the paper's measure."""
     _check(authority, PaperAuthority, "authority")
     _check(result, EncounterResult, "result")
-    fig = Figure(figsize=(8.0, 5.5), layout="constrained")
-    axs = fig.subplots(2, 1, sharex=True)
+    fig = Figure(figsize=(8.0, 5.5))
+    margins = Margins(left=0.9, right=1.95, top=0.35, hspace=0.2)
+    axs = panels(fig, 2, 1, margins=margins, sharex=True)
     for ax, pct, paper, label in (
         (axs[0], authority.roll_pct, PAPER_PEAK_ROLL_PCT, "roll (aileron + spoiler + rudder)"),
         (axs[1], authority.elevator_pct, PAPER_PEAK_ELEVATOR_PCT, "elevator"),
@@ -257,8 +260,8 @@ def figure_allocation(allocation: Allocation, result: EncounterResult) -> Figure
     _check(result, EncounterResult, "result")
     if allocation.n_points != result.n_points:
         raise StudyError("allocation and result must cover the same points")
-    fig = Figure(figsize=(8.0, 5.5), layout="constrained")
-    axs = fig.subplots(2, 1, sharex=True)
+    fig = Figure(figsize=(8.0, 5.5))
+    axs = panels(fig, 2, 1, margins=Margins(left=1.0, top=0.35, hspace=0.2), sharex=True)
     t = np.where(np.isfinite(allocation.t), allocation.t, np.nan)
     axs[0].plot(result.s, t, label="fraction t")
     axs[0].axhline(1.0, ls="--", color="C3", label="full travel")

@@ -15,6 +15,7 @@ from matplotlib.patches import Patch
 
 from lateral.modemap import STRUCTURES, ModeMap
 from lateral.sweep import EigenSweep, LocusPoints
+from studies.layout import Margins, panels
 
 _COUPLING_NOTE = {
     True: "closure gives C_l_psi != 0: spiral-yaw coupling",
@@ -83,8 +84,9 @@ def plot_spiral_yaw_responses(sweep: EigenSweep, *, t_final: float | None = None
     slow time constant of the aperiodic motion (capped at 1200 s).
     """
     picks = _picks(sweep)
-    fig = Figure(figsize=(10, 5.5), layout="constrained")
-    axes = fig.subplots(2, max(1, len(picks)), sharex="col", squeeze=False)
+    fig = Figure(figsize=(10, 5.5))
+    margins = Margins(left=0.75, top=0.85, wspace=0.85, hspace=0.2)
+    axes = panels(fig, 2, max(1, len(picks)), margins=margins, sharex="col", squeeze=False)
     x0 = np.array([0.0, 0.0, 0.0, np.radians(1.0), 0.0])
     slow = _slow(sweep)
     for col, (kind, i) in enumerate(picks):
@@ -138,9 +140,8 @@ def plot_eigenvalue_distribution(
     as hollow markers.
     """
     slow = _slow(sweep)
-    fig = Figure(figsize=(10, 4.5), layout="constrained")
-    fig.get_layout_engine().set(wspace=0.06)
-    ax1, ax2 = fig.subplots(1, 2)
+    fig = Figure(figsize=(10, 4.5))
+    ax1, ax2 = panels(fig, 1, 2, margins=Margins(left=0.85, top=0.65, wspace=1.2))
     v = np.repeat(sweep.values[:, None], 2, axis=1)
     sc = ax1.scatter(slow.real.ravel(), slow.imag.ravel(), c=v.ravel(), cmap="coolwarm", s=14)
     if fine is not None:
@@ -191,8 +192,8 @@ def plot_root_locus(
     lo, hi = float(np.min(gains)), float(np.max(gains))
     b_in = (points.breakaway_k >= lo) & (points.breakaway_k <= hi)
     c_in = (points.crossing_k >= lo) & (points.crossing_k <= hi)
-    fig = Figure(figsize=(10, 4.5), layout="constrained")
-    axes = fig.subplots(1, 2)
+    fig = Figure(figsize=(10, 4.5))
+    axes = panels(fig, 1, 2, margins=Margins(left=0.75, right=0.9, top=0.35, wspace=0.8))
     for ax, lim in zip(axes, (None, window), strict=True):
         sc = None
         for j in range(loci.shape[1]):
@@ -288,8 +289,8 @@ def _label_unstable_regions(ax, mm: ModeMap) -> None:
 def plot_mode_map(mm: ModeMap) -> Figure:
     """Mode map: slow-pair structure on the grid, unstable-root count contours and the
     exact boundary curves (s = 0 line, s = j w curve, double-root curve)."""
-    fig = Figure(figsize=(8.6, 6), layout="constrained")
-    ax = fig.subplots()
+    fig = Figure(figsize=(8.6, 6))
+    ax = panels(fig, margins=Margins(left=0.7, right=2.6, top=0.35))
     cmap = "Pastel1"
     ax.pcolormesh(mm.x, mm.y, mm.structure, cmap=cmap, vmin=0, vmax=8, shading="nearest")
     contours = ax.contour(

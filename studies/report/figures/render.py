@@ -1,9 +1,11 @@
 """Figures to PNG bytes, each drawn once.
 
-``Figure.savefig`` on a figure with a layout engine (``layout="constrained"``) draws the
-figure twice: once with drawing disabled, to run the layout, then for real. Here the layout
-runs once at the output resolution, the engine is detached, and the one real draw follows:
-the pixels are the same (a test compares them), the time is about two thirds.
+The project's figures are laid out by :func:`studies.layout.panels` (margins in inches,
+checked on the drawn pixels, grown and drawn again only where something did not fit): one
+drawing each. A figure with matplotlib's layout engine (``layout="constrained"``) is laid
+out once at the output resolution, the engine detached, and drawn once (``savefig`` would
+run the layout in a drawing of its own first: the pixels are the same, a test compares
+them).
 """
 
 from __future__ import annotations
@@ -23,7 +25,18 @@ def png_bytes(fig: Figure, *, dpi: int = DPI) -> bytes:
     The figure's layout engine is run once and then detached, so the figure is laid out
     for ``dpi`` afterwards (draw it again at the same resolution only).
     """
+    return draw_png(fig, dpi=dpi)[0]
+
+
+def draw_png(fig: Figure, *, dpi: int = DPI) -> tuple[bytes, str]:
+    """The figure as PNG (as :func:`png_bytes`) and how it was laid out: ``"fixed"``
+    (:func:`studies.layout.panels`, see :func:`studies.layout.draw_fixed` for its other
+    outcomes), ``"constrained"`` (matplotlib's engine) or ``"none"``."""
+    from studies.layout import draw_fixed, is_fixed
+
     FigureCanvasAgg(fig)
+    if is_fixed(fig) and fig.get_layout_engine() is None:
+        return draw_fixed(fig, dpi=dpi)
     engine = fig.get_layout_engine()
     if engine is not None:
         fig.set_dpi(dpi)
@@ -31,7 +44,7 @@ def png_bytes(fig: Figure, *, dpi: int = DPI) -> bytes:
         fig.set_layout_engine(None)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
-    return buf.getvalue()
+    return buf.getvalue(), "none" if engine is None else "constrained"
 
 
 def start_method():
@@ -81,9 +94,10 @@ class BackgroundRenderer:
         send.close()
         self._jobs.append((receive, proc))
 
-    def collect(self, done=None) -> dict[str, bytes]:
-        """PNG bytes by stem of every submitted figure (``done(k)`` after each study's k)."""
-        out: dict[str, bytes] = {}
+    def collect(self, done=None) -> dict[str, tuple[bytes, str]]:
+        """(PNG bytes, layout) by stem of every submitted figure (:func:`draw_png`;
+        ``done(k)`` after each study's k)."""
+        out: dict[str, tuple[bytes, str]] = {}
         try:
             for receive, _ in self._jobs:
                 status, payload = receive.recv()
@@ -110,7 +124,7 @@ def _draw_in_child(send, figures) -> None:
     import traceback
 
     try:
-        result = ("ok", {f.stem: png_bytes(f.figure) for f in figures})
+        result = ("ok", {f.stem: draw_png(f.figure) for f in figures})
     except BaseException:  # sent to the parent, which raises it
         result = ("error", traceback.format_exc())
     send.send(result)

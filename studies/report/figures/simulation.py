@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 from aero.errors import StudyError
 from aero.hazard import F_FACTOR_ALERT
 from aero.units import KT
+from studies.layout import Margins, panels
 
 _STYLES = {"none": "-", "paper": "--", "aero": "-.", "full": ":"}
 
@@ -43,8 +44,8 @@ def figure_path(study) -> Figure:
     from studies.report.figures.encounter import ROUND_OFF_FRACTION
 
     _check(study)
-    fig = Figure(figsize=(8.0, 5.5), layout="constrained")
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    fig = Figure(figsize=(8.0, 5.5))
+    ax1, ax2 = panels(fig, 2, 1, margins=Margins(left=0.85, top=0.4, hspace=0.2), sharex=True)
     _lines(ax1, study, lambda r: r.path_coordinates[:, 2])
     ax1.set_ylabel("above glide path [m]")
     ax1.legend(title="terms", fontsize=8)
@@ -75,8 +76,8 @@ def figure_path(study) -> Figure:
 def figure_air_data(study) -> Figure:
     """Airspeed, bank, sideslip and the F-factor at the c.g. against time."""
     _check(study)
-    fig = Figure(figsize=(8.0, 8.0), layout="constrained")
-    axes = fig.subplots(4, 1, sharex=True)
+    fig = Figure(figsize=(8.0, 8.0))
+    axes = panels(fig, 4, 1, margins=Margins(left=0.75, top=0.4, hspace=0.2), sharex=True)
     _lines(axes[0], study, lambda r: r.airspeed / KT)
     axes[0].set_ylabel("airspeed [kt]")
     axes[0].legend(title="terms", fontsize=8)
@@ -97,8 +98,9 @@ def figure_controls(study) -> Figure:
     _check(study)
     from studies.simulation.approach import CONTROLS
 
-    fig = Figure(figsize=(8.0, 8.0), layout="constrained")
-    axes = fig.subplots(len(CONTROLS), 1, sharex=True)
+    fig = Figure(figsize=(8.0, 8.0))
+    margins = Margins(left=0.75, top=0.4, hspace=0.2)
+    axes = panels(fig, len(CONTROLS), 1, margins=margins, sharex=True)
     for j, (ax, name) in enumerate(zip(axes, CONTROLS, strict=True)):
         _lines(ax, study, lambda r, j=j: r.travel_fraction[:, j])
         ax.set_ylabel(f"{name} [-]")

@@ -1,0 +1,122 @@
+"""The fixed figure layout (studies.layout): misfits are seen on the drawn pixels and the
+margins grow until the figure fits; the PNG written is checked independently (decoded)."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from PIL import Image
+
+from studies.layout import EDGE_PX, Margins, is_fixed, misfits, panels
+from studies.report.figures.render import DPI, draw_png
+
+LONG = "a tick label far longer than any margin"
+
+
+def _first_misfits(fig) -> set[str]:
+    """What does not fit on the first drawing, before any growth."""
+    FigureCanvasAgg(fig)
+    fig.set_dpi(DPI)
+    fig.savefig(io.BytesIO(), format="png", dpi=DPI)
+    return misfits(fig)
+
+
+def _decoded(png: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+
+
+def _edges_blank(png: bytes) -> bool:
+    img = _decoded(png)
+    e = EDGE_PX
+    frame = np.concatenate(
+        [img[:e].reshape(-1, 3), img[-e:].reshape(-1, 3)]
+        + [img[:, :e].reshape(-1, 3), img[:, -e:].reshape(-1, 3)]
+    )
+    return bool(np.all(frame == 255))
+
+
+def _plain(margins=None, **kw):
+    fig = Figure(figsize=(6.0, 4.0))
+    ax = panels(fig, margins=margins, **kw)
+    ax.plot([0.0, 1.0], [0.0, 1.0])
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("a title")
+    return fig
+
+
+def test_default_margins_fit_a_plain_panel_at_once():
+    fig = _plain()
+    assert is_fixed(fig)
+    png, how = draw_png(fig)
+    assert how == "fixed"
+    assert _edges_blank(png)
+
+
+def test_a_label_cut_at_the_edge_is_seen_and_the_margin_grows_until_it_fits():
+    def make():
+        # 0.3 in holds the tick marks and a short label, not this one: it crosses the edge
+        fig = _plain(Margins(left=0.3))
+        fig.axes[0].set_yticks([0.0, 1.0], ["0", "1.000001"])
+        return fig
+
+    assert _first_misfits(make()) == {"left"}
+    png, how = draw_png(make())
+    assert how.startswith("fixed, margins grown")
+    # decoded from the PNG itself: nothing on the outermost pixels any more
+    assert _edges_blank(png)
+
+
+def test_tick_labels_running_into_the_left_neighbour_need_more_space_between():
+    fig = Figure(figsize=(8.0, 3.5))
+    left, right = panels(fig, 1, 2, margins=Margins(wspace=0.05))
+    for ax in (left, right):
+        ax.plot([0.0, 1.0], [0.0, 1.0])
+    right.set_yticks([0.0, 1.0], ["zero", "one hundred"])
+    assert "wspace" in _first_misfits(fig)
+
+
+def test_a_title_running_into_the_panel_above_needs_more_space_between():
+    fig = Figure(figsize=(5.0, 5.0))
+    upper, lower = panels(fig, 2, 1, margins=Margins(hspace=0.05))
+    upper.set_xlabel("x [m]")
+    lower.set_title("the lower panel's title")
+    assert "hspace" in _first_misfits(fig)
+
+
+def test_a_suptitle_over_the_panel_titles_needs_a_larger_top_margin():
+    fig = _plain(Margins(top=0.3))
+    fig.suptitle("a suptitle")
+    assert "top" in _first_misfits(fig)
+    png, how = draw_png(fig)
+    assert how.startswith("fixed, margins grown") and not misfits(fig)
+
+
+def test_what_cannot_fit_is_said_and_the_last_drawing_kept():
+    fig = Figure(figsize=(2.5, 2.5))
+    ax = panels(fig, margins=Margins(left=0.5, right=0.2))
+    ax.set_yticks([0.0, 1.0], ["0", LONG])
+    png, how = draw_png(fig)
+    assert how == "fixed, did not fit: left"
+    assert _decoded(png).shape[:2] == (round(2.5 * DPI), round(2.5 * DPI))
+
+
+def test_equal_figures_give_equal_bytes_and_a_redraw_keeps_the_grown_margins():
+    a, _ = draw_png(_plain(Margins(left=0.3)))
+    fig = _plain(Margins(left=0.3))
+    b, _ = draw_png(fig)
+    c, how = draw_png(fig)
+    assert a == b == c and how == "fixed"
+
+
+def test_bad_margins_and_a_figure_with_a_layout_engine_are_refused():
+    with pytest.raises(ValueError, match="margin left must be finite and >= 0"):
+        Margins(left=-0.1)
+    with pytest.raises(ValueError, match="without a layout engine"):
+        panels(Figure(layout="constrained"))
+    with pytest.raises(ValueError, match="leave panels of"):
+        panels(Figure(figsize=(2.0, 2.0)), margins=Margins(left=1.0, right=0.9))
