@@ -120,9 +120,21 @@ class ValidityRange:
     def message(self, values, what: str | None = None) -> str | None:
         """``"<what> X unit is outside the range ... of <quantity> (reason)"`` or None.
 
-        For an array, the message names the worst value and how many lie outside.
+        For an array, the message names the worst value and how many lie outside. A NaN
+        is never outside (no comparison holds for it); a check that needs finite values
+        makes its own.
+
+        Notes
+        -----
+        A single value inside the range returns after two float comparisons (a simulator
+        checks every step); anything else takes the array path, so the messages are the
+        same.
         """
         v = np.asarray(values, dtype=np.float64).reshape(-1)
+        if v.size == 1:
+            x = float(v[0])
+            if not (x < self.low or x > self.high):
+                return None
         worst = self.worst(v)
         if worst is None:
             return None

@@ -112,6 +112,46 @@ def test_range_messages_name_the_worst_value_and_the_count():
         ValidityRange("x", 0.0, 1.0, "m", "Q", "unknown status")
 
 
+SINGLE_FORMS = {
+    "float": float,
+    "numpy scalar": np.float64,
+    "0-d array": np.asarray,
+    "(1,) array": lambda x: np.array([x]),
+    "(1, 1) array": lambda x: np.array([[x]]),
+}
+
+
+@pytest.mark.parametrize("form", SINGLE_FORMS.values(), ids=SINGLE_FORMS.keys())
+def test_a_single_value_is_judged_on_the_closed_range(form):
+    # The one-value fast path of ValidityRange.message against the range's definition
+    # (inclusive ends; NaN never outside, as for an array) and the message spelled out
+    # here by hand; exact comparisons: nothing is computed but the comparisons and the text.
+    r = ValidityRange("a model", -1.0, 2.0, "m", "A", "a reason")
+    inside = (-1.0, 2.0, 0.5, np.nextafter(-1.0, 0.0), np.nextafter(2.0, 0.0), math.nan)
+    for x in inside:
+        assert r.message(form(x)) is None, x
+        r.refuse(form(x), FlowConditionError)  # silent
+    outside = (np.nextafter(-1.0, -2.0), np.nextafter(2.0, 3.0), -4.0, 3.0, -math.inf, math.inf)
+    for x in outside:
+        text = f"a model reaches {x:.4g} m, outside the range -1..2 m [A] of a model: a reason"
+        assert r.message(form(x)) == text, x
+        with pytest.raises(FlowConditionError) as info:
+            r.refuse(form(x), FlowConditionError)
+        assert str(info.value) == text
+        with pytest.warns(FlowConditionWarning) as caught:
+            r.warn(form(x), FlowConditionWarning)
+        assert [str(w.message) for w in caught] == [text]
+        # beside an inside value: the array path names the same worst value and counts it
+        assert r.message([0.0, x]) == text.replace(" m, outside", " m at 1 of 2 points, outside")
+
+
+def test_a_single_value_on_an_open_range_end():
+    r = ValidityRange("q", -math.inf, 1.0, "", "D", "why")
+    assert r.message(-math.inf) is None  # the open end is inside (-inf < -inf is false)
+    assert r.message(1.0) is None
+    assert r.message(math.inf) == "q reaches inf, outside the range up to 1 [D] of q: why"
+
+
 def _coefficients(b=28.0):
     """Coefficients with unit shear slopes (the checks do not depend on their values)."""
     z = np.zeros((6, 9))
