@@ -11,8 +11,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from aero.checks import finite_number, frozen_array
-from aero.coefficients import ALPHA_VALIDITY, AeroCoefficients
-from aero.errors import StudyError
+from aero.coefficients import (
+    ALPHA_LIMIT,
+    ALPHA_VALIDITY,
+    SHEAR_VELOCITY_LIMIT,
+    AeroCoefficients,
+)
+from aero.errors import FlowConditionError, StudyError, WindFieldError
 from aero.units import FT, INCH, KT, LBF
 from studies.jsbsim.aircraft import (
     AIRCRAFT,
@@ -406,17 +411,22 @@ class _WindAhead:
     def at(self, pos: np.ndarray, vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Wind (3,) [m/s] and gradient (3, 3) [1/s] at ``pos`` (NED [m]), the airplane
         moving at ``vel`` (NED [m/s]); WindFieldError where the field cannot be evaluated."""
-        from aero.errors import WindFieldError
-
-        acc = np.zeros(3) if self.last_velocity is None else (vel - self.last_velocity) / self.dt
-        self.last_velocity = vel
+        previous, self.last_velocity = self.last_velocity, vel
         if self.k < len(self.points):
             d = pos - self.points[self.k]
-            if np.max(np.abs(d)) <= WIND_AHEAD_TOL_M:
+            dx, dy, dz = d.tolist()
+            tol = WIND_AHEAD_TOL_M
+            if abs(dx) <= tol and abs(dy) <= tol and abs(dz) <= tol:  # NaN: evaluate anew
                 wind = self.wind[self.k] + self.grad[self.k] @ d
                 grad = self.grad[self.k]
                 self.k += 1
                 return wind, grad
+        acc = np.zeros(3) if previous is None else (vel - previous) / self.dt
+        return self._evaluate_ahead(pos, vel, acc)
+
+    def _evaluate_ahead(self, pos, vel, acc) -> tuple[np.ndarray, np.ndarray]:
+        """Evaluate the field along the predicted path from ``pos``; the wind and gradient
+        at ``pos`` itself."""
         t = np.arange(WIND_AHEAD_STEPS)[:, None] * self.dt
         points = pos + vel * t + 0.5 * acc * t**2
         try:
@@ -426,6 +436,27 @@ class _WindAhead:
             self.wind, self.grad = self.field.evaluate(points)
         self.points, self.k = points, 1
         return self.wind[0].copy(), self.grad[0].copy()
+
+
+def _earth_to_body(phi: float, theta: float, psi: float) -> np.ndarray:
+    """:func:`studies.encounter.earth_to_body` of one attitude [rad], in plain floats.
+
+    The same products in the same order, so equal bit for bit where ``math.cos`` and
+    ``math.sin`` equal numpy's (checked in the tests); a (3, 3) array.
+    """
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    return np.array(
+        [
+            [ct * cp, ct * sp, -st],
+            [sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct],
+            [cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct],
+        ]
+    )
+
+
+_FT2 = FT**2
 
 
 def _shear_loads(coefficients, G_b, V, alpha, beta, qbar_psf):
@@ -440,6 +471,77 @@ def _shear_loads(coefficients, G_b, V, alpha, beta, qbar_psf):
     return force, moment
 
 
+#: Relative margin by which :class:`_ShearLoads` keeps its plain-float screen inside the
+#: limits of ``AeroCoefficients.increments``: the screen rounds differently from numpy's
+#: checks (a few ulp, 1e-16 each); within the margin of a limit it hands over to the full
+#: call, which decides exactly.
+SCREEN_MARGIN = 1e-9
+
+
+class _ShearLoads:
+    """:func:`_shear_loads` of one flight's coefficients, its checks screened in floats.
+
+    Where the input is plainly inside the limits of
+    :meth:`~aero.coefficients.AeroCoefficients.increments` (finite, ``0 < V``, ``|alpha|``
+    below 90 deg and the Frobenius bound ``|G_b|_F (b/2) / V`` below 1, each by
+    :data:`SCREEN_MARGIN`), the loads are computed by the operations of
+    :func:`_shear_loads` (the same einsum; element-wise products, which round alike in
+    numpy and in floats), so they are equal bit for bit. Anywhere else :func:`_shear_loads`
+    itself runs: it returns the same loads or raises its FlowConditionError.
+    """
+
+    def __init__(self, coefficients: AeroCoefficients):
+        ref = coefficients.reference
+        self.coefficients = coefficients
+        self.C, self.D = coefficients.C, coefficients.D
+        self.S = ref.S
+        self.lengths = ref.row_lengths
+        self.moment_lengths = self.lengths[3:].tolist()
+        self.radius = 0.5 * ref.b
+        # both ends of ALPHA_LIMIT (-90, 90 deg) moved towards zero by the margin
+        self.alpha_low, self.alpha_high = (
+            math.radians(end) * (1.0 - SCREEN_MARGIN) for end in ALPHA_LIMIT.bounds
+        )
+        self.ratio_max = SHEAR_VELOCITY_LIMIT.high * (1.0 - SCREEN_MARGIN)
+
+    def plainly_inside(self, G_b: np.ndarray, V: float, alpha: float) -> bool:
+        """Whether ``increments(G_b, V, alpha)`` is certain not to raise; False for any
+        NaN or infinity (``math.hypot`` is then NaN or inf: no comparison holds)."""
+        return (
+            0.0 < V < math.inf
+            and self.alpha_low <= alpha <= self.alpha_high
+            and math.hypot(*G_b.reshape(9).tolist()) * self.radius < self.ratio_max * V
+        )
+
+    def __call__(self, G_b, V, alpha, beta, qbar_psf) -> tuple[list, list]:
+        """Force [lbs] and moment [lbs ft], body axes, as lists of three floats.
+
+        Raises
+        ------
+        aero.errors.FlowConditionError
+            Where ``AeroCoefficients.increments`` refuses the input.
+        """
+        if not self.plainly_inside(G_b, V, alpha):
+            force, moment = _shear_loads(self.coefficients, G_b, V, alpha, beta, qbar_psf)
+            return force.tolist(), moment.tolist()
+        shear = alpha * self.C + self.D  # AeroCoefficients.shear_at
+        s = np.einsum("...ij,...j->...i", shear, G_b.reshape(9))
+        c_l, c_d, c_y, *moments = (s * self.lengths / (2.0 * V)).tolist()
+        qs = qbar_psf * self.S / _FT2
+        lift, drag, side = qs * c_l, qs * c_d, qs * c_y
+        ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+        force = [-drag * ca * cb + lift * sa, -drag * sb + side, -drag * sa * cb - lift * ca]
+        moment = [
+            qs * c * length / FT for c, length in zip(moments, self.moment_lengths, strict=True)
+        ]
+        return force, moment
+
+
+def _clip(value: float, low: float = -1.0) -> float:
+    """``value`` limited to ``[low, 1]`` (a normalised JSBSim command)."""
+    return min(max(value, low), 1.0)
+
+
 class _Autopilot:
     """State of :class:`ApproachAutopilot` during one flight."""
 
@@ -448,17 +550,23 @@ class _Autopilot:
         self.integral = 0.0
         self.start, self.along, self.right = _path_geometry(path)
         self.centre = np.array([path.center[0], path.center[1], 0.0])
+        self.tan_gamma = math.tan(path.gamma)
+        self.crossing_height = float(path.crossing_height)
 
-    def deviations(self, pos, vel):
+    def deviations(self, pos: np.ndarray, vel: np.ndarray) -> tuple[float, float, float, float]:
+        """Height above the glide path [m], distance right of the track [m] and their
+        rates [m/s]: ``dh, dy, dh_dot, dy_dot``."""
         rel = pos - self.centre
         s = float(rel @ self.along)
-        dh = -pos[2] - float(self.path.height_at(s))
+        height = self.crossing_height - s * self.tan_gamma  # path.height_at(s)
+        dh = -float(pos[2]) - height
         dy = float(rel @ self.right) - self.path.lateral_offset
         v_along = float(vel @ self.along)
-        dh_dot = -vel[2] + v_along * math.tan(self.path.gamma)
+        dh_dot = -float(vel[2]) + v_along * self.tan_gamma
         return dh, dy, dh_dot, float(vel @ self.right)
 
     def commands(self, dh, dy, dh_dot, dy_dot, theta, phi, p, q, V):
+        """Elevator, aileron and throttle commands (see :class:`ApproachAutopilot`)."""
         g = self.g
         if g.track_path:
             theta_cmd = self.trim.theta - g.k_h * dh - g.k_hdot * dh_dot
@@ -470,8 +578,7 @@ class _Autopilot:
         self.integral = min(max(self.integral + d_v * self.dt, -50.0), 50.0)
         throttle = self.trim.throttle - g.k_v * d_v - g.k_vi * self.integral
         aileron = self.trim.aileron + g.k_phi * (phi_cmd - phi) - g.k_p * p
-        clip = lambda x, lo=-1.0: min(max(x, lo), 1.0)  # noqa: E731
-        return clip(elevator), clip(aileron), clip(throttle, 0.0)
+        return _clip(elevator), _clip(aileron), _clip(throttle, 0.0)
 
 
 def fly_approach(
@@ -538,22 +645,8 @@ def fly_approach(
     ``G_b = T G_e T^T``; the loads of :func:`system_file_text`'s Notes set as magnitudes
     of the body-axis external reactions; the autopilot's commands; one ``run()``.
     """
-    from aero.errors import FlowConditionError, WindFieldError
-    from studies.encounter import earth_to_body, rotate_gradient
-
     jsbsim = require_jsbsim()
-    rate_hz = finite_number(rate_hz, "rate_hz", "Hz", StudyError)
-    if not 1.0 <= rate_hz <= 10000.0:
-        raise StudyError(f"rate_hz must be in [1, 10000] Hz, got {rate_hz} Hz")
-    if duration is None:
-        duration = (path.end - path.start) / path.ground_speed
-    duration = finite_number(duration, "duration", "s", StudyError)
-    if duration <= 0.0:
-        raise StudyError(f"duration must be > 0 s, got {duration} s")
-    if trim_reference not in TRIM_REFERENCES:
-        raise StudyError(
-            f"trim_reference must be one of {', '.join(TRIM_REFERENCES)}, got {trim_reference!r}"
-        )
+    rate_hz, duration = _flight_options(path, rate_hz, duration, trim_reference)
     gains = ApproachAutopilot() if autopilot is None else autopilot
     if gradient_terms and coefficients is None:
         coefficients = default_coefficients()
@@ -567,153 +660,231 @@ def fly_approach(
         start, _, _ = _path_geometry(path)
         wind0 = wind_field.velocity(start)
         trim = _trim(fdm, jsbsim, path, wind0, float(path.ground_speed), trim_reference)
-        aerorp = _location(
-            ET.fromstring(aircraft_definition()).find("metrics/location[@name='AERORP']")
+        flight = _Flight(
+            fdm,
+            start=start,
+            wind_ahead=_WindAhead(wind_field, dt),
+            loads=_ShearLoads(coefficients) if gradient_terms else None,
+            autopilot=_Autopilot(gains, trim, path, dt),
+            recorder=_Recorder(n),
         )
-        state = _nodes(fdm, _STATE)
-        reported = _nodes(fdm, _REPORTED)
-        wind_nodes = _nodes(fdm, _WIND)
-        magnitudes = _nodes(fdm, _MAGNITUDES)
-        commands = _nodes(fdm, _COMMANDS)
-        for node, value in zip(wind_nodes, wind0 / FT, strict=True):
-            node.set_double_value(float(value))
-        # two frames without integration: the air data and the accelerations of sample 0
-        # (alpha-dot) then include the vertical wind, which the IC cannot hold
-        fdm.suspend_integration()
-        fdm.run()
-        fdm.run()
-        fdm.resume_integration()
-        ap = _Autopilot(gains, trim, path, dt)
-        rec = _Recorder(n)
-        ahead = _WindAhead(wind_field, dt)
-        stop = None
+        flight.start_air_data(wind0)
         from tqdm import tqdm
 
+        stop = None
         for k in tqdm(range(n), disable=not progress, desc="JSBSim", unit="step"):
-            x = [node.get_double_value() for node in state]
-            t = fdm.get_sim_time()
-            pos = start + np.array([x[0] * FT, x[1] * FT, 0.0])
-            pos[2] = -x[2] * FT
-            phi, theta, psi, V, alpha, beta = x[3], x[4], x[5], x[6] * FT, x[7], x[8]
-            vel = np.array(x[12:15]) * FT
-            where = _Where(t, pos)
-            if pos[2] > 0.0 or x[20] > 0.5:
-                stop = f"the airplane reached the ground {where}"
+            stop = flight.step(k)
+            if stop is not None:
                 break
-            if gradient_terms and not (
-                ALPHA_RANGE_DEG[0] <= math.degrees(alpha) <= ALPHA_RANGE_DEG[1]
-            ):
-                stop = (
-                    f"alpha = {math.degrees(alpha):.2f} deg left the coefficients' range "
-                    f"{ALPHA_RANGE_DEG[0]:g}..{ALPHA_RANGE_DEG[1]:g} deg {where}"
-                )
-                break
-            try:
-                wind, grad = ahead.at(pos, vel)
-            except WindFieldError as exc:
-                stop = f"{exc} ({where})"
-                break
-            for node, value in zip(wind_nodes, wind / FT, strict=True):
-                node.set_double_value(float(value))
-            G_b = rotate_gradient(grad, earth_to_body(phi, theta, psi))
-            if gradient_terms:
-                try:
-                    force, moment = _shear_loads(coefficients, G_b, V, alpha, beta, x[15])
-                except FlowConditionError as exc:  # past the shear-velocity limit: stop
-                    stop = f"{exc} ({where})"
-                    break
-            else:
-                force, moment = np.zeros(3), np.zeros(3)
-            # a body-axis reaction of fixed direction: a signed magnitude is the component
-            for node, value in zip(magnitudes, np.concatenate((force, moment)), strict=True):
-                node.set_double_value(float(value))
-            dh, dy, dh_dot, dy_dot = ap.deviations(pos, vel)
-            cmd = ap.commands(dh, dy, dh_dot, dy_dot, theta, phi, x[9], x[10], V)
-            for node, value in zip(commands, cmd, strict=True):
-                node.set_double_value(value)
-            fdm["fcs/throttle-cmd-norm[1]"] = cmd[2]
-            fdm.run()
-            y = [node.get_double_value() for node in reported]
-            arm = np.array([-(aerorp[0] - y[6]), aerorp[1] - y[7], -(aerorp[2] - y[8])]) * INCH
-            rec.add(
-                k,
-                t=t,
-                pos=pos,
-                vel=vel,
-                wind=wind,
-                G_b=G_b,
-                air=(V, alpha, beta, x[15] * _PSF),
-                euler=(phi, theta, psi),
-                rates=x[9:12],
-                controls=x[16:20],
-                dev=(dh, dy),
-                loads=(force * LBF, moment * LBF * FT),
-                reported=(np.array(y[:3]) * LBF, np.array(y[3:6]) * LBF * FT),
-                arm=arm,
-            )
-        run = rec.result(gradient_terms=gradient_terms, rate_hz=rate_hz, trim=trim)
+        run = flight.recorder.result(gradient_terms=gradient_terms, rate_hz=rate_hz, trim=trim)
     if stop is not None:
         raise JSBSimFlightError(f"JSBSim flight stopped: {stop}", run)
     return run
 
 
+def _flight_options(path, rate_hz, duration, trim_reference) -> tuple[float, float]:
+    """Checked ``rate_hz`` [Hz] and ``duration`` [s] of :func:`fly_approach`."""
+    rate_hz = finite_number(rate_hz, "rate_hz", "Hz", StudyError)
+    if not 1.0 <= rate_hz <= 10000.0:
+        raise StudyError(f"rate_hz must be in [1, 10000] Hz, got {rate_hz} Hz")
+    if duration is None:
+        duration = (path.end - path.start) / path.ground_speed
+    duration = finite_number(duration, "duration", "s", StudyError)
+    if duration <= 0.0:
+        raise StudyError(f"duration must be > 0 s, got {duration} s")
+    if trim_reference not in TRIM_REFERENCES:
+        raise StudyError(
+            f"trim_reference must be one of {', '.join(TRIM_REFERENCES)}, got {trim_reference!r}"
+        )
+    return rate_hz, duration
+
+
+#: The loads of a flight without gradient terms [lbs, lbs ft].
+_NO_LOADS = ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+
+
+class _Flight:
+    """One flight's step: JSBSim's properties, the wind ahead, the loads, the autopilot
+    and the histories (:func:`fly_approach`'s Notes)."""
+
+    def __init__(self, fdm, *, start, wind_ahead, loads, autopilot, recorder):
+        from studies.encounter import rotate_gradient  # not loaded with studies.jsbsim
+
+        self.rotate_gradient = rotate_gradient
+        self.fdm, self.ahead, self.loads, self.ap = fdm, wind_ahead, loads, autopilot
+        self.recorder = recorder
+        self.start = start.tolist()
+        aerorp = _location(
+            ET.fromstring(aircraft_definition()).find("metrics/location[@name='AERORP']")
+        )
+        self.aerorp = [float(v) for v in aerorp]
+        self.state = _nodes(fdm, _STATE)
+        self.reported = _nodes(fdm, _REPORTED)
+        self.wind_nodes = _nodes(fdm, _WIND)
+        self.magnitudes = _nodes(fdm, _MAGNITUDES)
+        self.commands = _nodes(fdm, _COMMANDS + ("fcs/throttle-cmd-norm[1]",))
+
+    def start_air_data(self, wind0: np.ndarray) -> None:
+        """Set the wind at the start and run two frames without integration: the air data
+        and the accelerations of sample 0 (alpha-dot) then include the vertical wind,
+        which the IC cannot hold."""
+        self._set(self.wind_nodes, (wind0 / FT).tolist())
+        self.fdm.suspend_integration()
+        self.fdm.run()
+        self.fdm.run()
+        self.fdm.resume_integration()
+
+    @staticmethod
+    def _set(nodes, values) -> None:
+        for node, value in zip(nodes, values, strict=True):
+            node.set_double_value(value)
+
+    def step(self, k: int) -> str | None:
+        """Sample ``k``: read it, set its wind, loads and commands, run one JSBSim step and
+        record it; or the reason to stop before it (nothing recorded)."""
+        x = [node.get_double_value() for node in self.state]
+        t = self.fdm.get_sim_time()
+        s = self.start
+        pos = [s[0] + x[0] * FT, s[1] + x[1] * FT, -x[2] * FT]
+        vel = [v * FT for v in x[12:15]]
+        phi, theta, psi, V, alpha, beta = x[3], x[4], x[5], x[6] * FT, x[7], x[8]
+        where = _Where(t, pos)
+        stop = self._stop_before(pos, x[20], alpha, where)
+        if stop is not None:
+            return stop
+        pos_e, vel_e = np.array(pos), np.array(vel)
+        try:
+            wind, grad = self.ahead.at(pos_e, vel_e)
+        except WindFieldError as exc:
+            return f"{exc} ({where})"
+        wind = wind.tolist()
+        self._set(self.wind_nodes, [w / FT for w in wind])
+        G_b = self.rotate_gradient(grad, _earth_to_body(phi, theta, psi))
+        try:
+            force, moment = (
+                _NO_LOADS if self.loads is None else self.loads(G_b, V, alpha, beta, x[15])
+            )
+        except FlowConditionError as exc:  # past the shear-velocity limit: stop
+            return f"{exc} ({where})"
+        # a body-axis reaction of fixed direction: a signed magnitude is the component
+        self._set(self.magnitudes, force + moment)
+        dh, dy, dh_dot, dy_dot = self.ap.deviations(pos_e, vel_e)
+        cmd = self.ap.commands(dh, dy, dh_dot, dy_dot, theta, phi, x[9], x[10], V)
+        self._set(self.commands, cmd + cmd[2:])  # throttle: both engines
+        self.fdm.run()
+        y = [node.get_double_value() for node in self.reported]
+        a = self.aerorp
+        self.recorder.add(
+            k,
+            t=t,
+            pos=pos,
+            vel=vel,
+            wind=wind,
+            G_b=G_b.reshape(9).tolist(),
+            air=(V, alpha, beta, x[15] * _PSF),
+            euler=(phi, theta, psi),
+            rates=x[9:12],
+            controls=x[16:20],
+            dev=(dh, dy),
+            loads=[f * LBF for f in force] + [m * LBF * FT for m in moment],
+            reported=[f * LBF for f in y[:3]] + [m * LBF * FT for m in y[3:6]],
+            arm=[-(a[0] - y[6]) * INCH, (a[1] - y[7]) * INCH, -(a[2] - y[8]) * INCH],
+        )
+        return None
+
+    def _stop_before(self, pos, wow: float, alpha: float, where) -> str | None:
+        """Why the flight ends before this sample, or None: the ground, or (with gradient
+        terms) an alpha outside ALPHA_RANGE_DEG."""
+        if pos[2] > 0.0 or wow > 0.5:
+            return f"the airplane reached the ground {where}"
+        if self.loads is not None and not (
+            ALPHA_RANGE_DEG[0] <= math.degrees(alpha) <= ALPHA_RANGE_DEG[1]
+        ):
+            return (
+                f"alpha = {math.degrees(alpha):.2f} deg left the coefficients' range "
+                f"{ALPHA_RANGE_DEG[0]:g}..{ALPHA_RANGE_DEG[1]:g} deg {where}"
+            )
+        return None
+
+
 class _Where:
     """'at t = ..., position ...' for a stop message, formatted only when one is made."""
 
-    def __init__(self, t: float, pos: np.ndarray):
+    def __init__(self, t: float, pos):
         self.t, self.pos = t, pos
 
     def __format__(self, spec: str) -> str:
         return f"at t = {self.t:.2f} s, position {np.round(self.pos, 1).tolist()} m (NED)"
 
 
+#: The histories of JSBSimRun and the shape of one sample, in the order of a recorded row.
+_HISTORIES: tuple[tuple[str, tuple[int, ...]], ...] = (
+    ("time", ()),
+    ("position_e", (3,)),
+    ("velocity_e", (3,)),
+    ("wind_e", (3,)),
+    ("gradient_b", (3, 3)),
+    ("airspeed", ()),
+    ("alpha", ()),
+    ("beta", ()),
+    ("dynamic_pressure", ()),
+    ("phi", ()),
+    ("theta", ()),
+    ("psi", ()),
+    ("rates_b", (3,)),
+    ("controls", (len(CONTROL_NAMES),)),
+    ("glide_path_deviation", ()),
+    ("lateral_deviation", ()),
+    ("shear_force_b", (3,)),
+    ("shear_moment_b", (3,)),
+    ("external_force_b", (3,)),
+    ("external_moment_b", (3,)),
+    ("arm_b", (3,)),
+)
+
+
 class _Recorder:
-    """Preallocated time histories filled step by step."""
+    """Preallocated time histories filled step by step: one row of floats per sample,
+    the histories of :data:`_HISTORIES` side by side."""
 
     def __init__(self, n: int):
         self.k = 0
-        self.a = {
-            "time": np.zeros(n),
-            "position_e": np.zeros((n, 3)),
-            "velocity_e": np.zeros((n, 3)),
-            "wind_e": np.zeros((n, 3)),
-            "gradient_b": np.zeros((n, 3, 3)),
-            "airspeed": np.zeros(n),
-            "alpha": np.zeros(n),
-            "beta": np.zeros(n),
-            "dynamic_pressure": np.zeros(n),
-            "phi": np.zeros(n),
-            "theta": np.zeros(n),
-            "psi": np.zeros(n),
-            "rates_b": np.zeros((n, 3)),
-            "controls": np.zeros((n, len(CONTROL_NAMES))),
-            "glide_path_deviation": np.zeros(n),
-            "lateral_deviation": np.zeros(n),
-            "shear_force_b": np.zeros((n, 3)),
-            "shear_moment_b": np.zeros((n, 3)),
-            "external_force_b": np.zeros((n, 3)),
-            "external_moment_b": np.zeros((n, 3)),
-            "arm_b": np.zeros((n, 3)),
-        }
+        self.columns = {}
+        start = 0
+        for name, shape in _HISTORIES:
+            size = math.prod(shape)
+            self.columns[name] = (start, start + size, shape)
+            start += size
+        self.table = np.zeros((n, start))
 
     def add(
         self, k, *, t, pos, vel, wind, G_b, air, euler, rates, controls, dev, loads, reported, arm
     ):
-        a = self.a
-        a["time"][k] = t
-        a["position_e"][k] = pos
-        a["velocity_e"][k] = vel
-        a["wind_e"][k] = wind
-        a["gradient_b"][k] = G_b
-        a["airspeed"][k], a["alpha"][k], a["beta"][k], a["dynamic_pressure"][k] = air
-        a["phi"][k], a["theta"][k], a["psi"][k] = euler
-        a["rates_b"][k] = rates
-        a["controls"][k] = controls
-        a["glide_path_deviation"][k], a["lateral_deviation"][k] = dev
-        a["shear_force_b"][k], a["shear_moment_b"][k] = loads
-        a["external_force_b"][k], a["external_moment_b"][k] = reported
-        a["arm_b"][k] = arm
+        """Record sample ``k``; every argument a float or a sequence of floats in the
+        order of :data:`_HISTORIES` (``G_b`` row by row, ``loads`` and ``reported``
+        force then moment)."""
+        self.table[k] = [
+            t,
+            *pos,
+            *vel,
+            *wind,
+            *G_b,
+            *air,
+            *euler,
+            *rates,
+            *controls,
+            *dev,
+            *loads,
+            *reported,
+            *arm,
+        ]
         self.k = k + 1
 
     def result(self, **extra) -> JSBSimRun:
-        return JSBSimRun(**{name: v[: self.k] for name, v in self.a.items()}, **extra)
+        """The histories of the samples recorded so far."""
+        rows = self.table[: self.k]
+        histories = {
+            name: rows[:, a:b].reshape((self.k, *shape))
+            for name, (a, b, shape) in self.columns.items()
+        }
+        return JSBSimRun(**histories, **extra)
