@@ -666,7 +666,7 @@ def fly_approach(
             wind_ahead=_WindAhead(wind_field, dt),
             loads=_ShearLoads(coefficients) if gradient_terms else None,
             autopilot=_Autopilot(gains, trim, path, dt),
-            recorder=_Recorder(n),
+            recorder=_Recorder(n, _aerorp_in()),
         )
         flight.start_air_data(wind0)
         from tqdm import tqdm
@@ -699,6 +699,12 @@ def _flight_options(path, rate_hz, duration, trim_reference) -> tuple[float, flo
     return rate_hz, duration
 
 
+def _aerorp_in() -> np.ndarray:
+    """JSBSim's aerodynamic reference point of the 737 copy [in], structural frame."""
+    definition = ET.fromstring(aircraft_definition())
+    return _location(definition.find("metrics/location[@name='AERORP']"))
+
+
 #: The loads of a flight without gradient terms [lbs, lbs ft].
 _NO_LOADS = ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
 
@@ -714,10 +720,6 @@ class _Flight:
         self.fdm, self.ahead, self.loads, self.ap = fdm, wind_ahead, loads, autopilot
         self.recorder = recorder
         self.start = start.tolist()
-        aerorp = _location(
-            ET.fromstring(aircraft_definition()).find("metrics/location[@name='AERORP']")
-        )
-        self.aerorp = [float(v) for v in aerorp]
         self.state = _nodes(fdm, _STATE)
         self.reported = _nodes(fdm, _REPORTED)
         self.wind_nodes = _nodes(fdm, _WIND)
@@ -759,11 +761,8 @@ class _Flight:
             return f"{exc} ({where})"
         wind = wind.tolist()
         self._set(self.wind_nodes, [w / FT for w in wind])
-        G_b = self.rotate_gradient(grad, _earth_to_body(phi, theta, psi))
         try:
-            force, moment = (
-                _NO_LOADS if self.loads is None else self.loads(G_b, V, alpha, beta, x[15])
-            )
+            force, moment = self._loads(grad, V, phi, theta, psi, alpha, beta, x[15])
         except FlowConditionError as exc:  # past the shear-velocity limit: stop
             return f"{exc} ({where})"
         # a body-axis reaction of fixed direction: a signed magnitude is the component
@@ -772,25 +771,30 @@ class _Flight:
         cmd = self.ap.commands(dh, dy, dh_dot, dy_dot, theta, phi, x[9], x[10], V)
         self._set(self.commands, cmd + cmd[2:])  # throttle: both engines
         self.fdm.run()
-        y = [node.get_double_value() for node in self.reported]
-        a = self.aerorp
         self.recorder.add(
             k,
             t=t,
             pos=pos,
             vel=vel,
             wind=wind,
-            G_b=G_b.reshape(9).tolist(),
-            air=(V, alpha, beta, x[15] * _PSF),
+            gradient_e=grad.reshape(9).tolist(),
+            air=(V, alpha, beta, x[15]),
             euler=(phi, theta, psi),
             rates=x[9:12],
             controls=x[16:20],
             dev=(dh, dy),
-            loads=[f * LBF for f in force] + [m * LBF * FT for m in moment],
-            reported=[f * LBF for f in y[:3]] + [m * LBF * FT for m in y[3:6]],
-            arm=[-(a[0] - y[6]) * INCH, (a[1] - y[7]) * INCH, -(a[2] - y[8]) * INCH],
+            loads=force + moment,
+            reported=[node.get_double_value() for node in self.reported],
         )
         return None
+
+    def _loads(self, grad, V, phi, theta, psi, alpha, beta, qbar_psf) -> tuple[list, list]:
+        """The gradient loads [lbs, lbs ft] (zero without gradient terms) at the field's
+        earth-axis gradient ``grad``."""
+        if self.loads is None:
+            return _NO_LOADS
+        G_b = self.rotate_gradient(grad, _earth_to_body(phi, theta, psi))
+        return self.loads(G_b, V, alpha, beta, qbar_psf)
 
     def _stop_before(self, pos, wow: float, alpha: float, where) -> str | None:
         """Why the flight ends before this sample, or None: the ground, or (with gradient
@@ -817,58 +821,54 @@ class _Where:
         return f"at t = {self.t:.2f} s, position {np.round(self.pos, 1).tolist()} m (NED)"
 
 
-#: The histories of JSBSimRun and the shape of one sample, in the order of a recorded row.
-_HISTORIES: tuple[tuple[str, tuple[int, ...]], ...] = (
-    ("time", ()),
-    ("position_e", (3,)),
-    ("velocity_e", (3,)),
-    ("wind_e", (3,)),
-    ("gradient_b", (3, 3)),
-    ("airspeed", ()),
-    ("alpha", ()),
-    ("beta", ()),
-    ("dynamic_pressure", ()),
-    ("phi", ()),
-    ("theta", ()),
-    ("psi", ()),
-    ("rates_b", (3,)),
-    ("controls", (len(CONTROL_NAMES),)),
-    ("glide_path_deviation", ()),
-    ("lateral_deviation", ()),
-    ("shear_force_b", (3,)),
-    ("shear_moment_b", (3,)),
-    ("external_force_b", (3,)),
-    ("external_moment_b", (3,)),
-    ("arm_b", (3,)),
+#: One recorded sample, in the order of a row of :class:`_Recorder`: the name and the
+#: number of floats of each part, as the step has them (JSBSim's units where JSBSim's).
+_SAMPLE: tuple[tuple[str, int], ...] = (
+    ("time", 1),
+    ("position_e", 3),  # [m], NED
+    ("velocity_e", 3),  # [m/s]
+    ("wind_e", 3),  # [m/s]
+    ("gradient_e", 9),  # the field's, earth axes, row by row [1/s]
+    ("air", 4),  # V [m/s], alpha, beta [rad], qbar [lbs/ft^2]
+    ("euler", 3),  # phi, theta, psi [rad]
+    ("rates_b", 3),  # [rad/s]
+    ("controls", len(CONTROL_NAMES)),  # travel fractions
+    ("deviations", 2),  # glide path, lateral [m]
+    ("loads", 6),  # set: force [lbs], moment [lbs ft]
+    ("reported", len(_REPORTED)),  # JSBSim's: force [lbs], moment [lbs ft], c.g. [in]
 )
+#: Signs of the body axes (x forward, y right, z down) in JSBSim's structural frame
+#: (x aft, y right, z up).
+_STRUCTURAL_TO_BODY = np.array([-1.0, 1.0, -1.0])
 
 
 class _Recorder:
-    """Preallocated time histories filled step by step: one row of floats per sample,
-    the histories of :data:`_HISTORIES` side by side."""
+    """Preallocated time histories filled step by step: one row of floats per sample
+    (:data:`_SAMPLE`), turned into a :class:`JSBSimRun` at the end (SI units and the
+    body-axis gradient computed once on the arrays: element-wise, and one batched
+    ``rotate_gradient``, so the values are those of a computation at every step)."""
 
-    def __init__(self, n: int):
+    def __init__(self, n: int, aerorp_in: np.ndarray):
         self.k = 0
+        self.aerorp_in = np.asarray(aerorp_in, dtype=np.float64)
         self.columns = {}
         start = 0
-        for name, shape in _HISTORIES:
-            size = math.prod(shape)
-            self.columns[name] = (start, start + size, shape)
+        for name, size in _SAMPLE:
+            self.columns[name] = slice(start, start + size)
             start += size
         self.table = np.zeros((n, start))
 
     def add(
-        self, k, *, t, pos, vel, wind, G_b, air, euler, rates, controls, dev, loads, reported, arm
+        self, k, *, t, pos, vel, wind, gradient_e, air, euler, rates, controls, dev, loads, reported
     ):
-        """Record sample ``k``; every argument a float or a sequence of floats in the
-        order of :data:`_HISTORIES` (``G_b`` row by row, ``loads`` and ``reported``
-        force then moment)."""
+        """Record sample ``k``; every argument a float or a sequence of floats, the parts
+        of :data:`_SAMPLE` in its order."""
         self.table[k] = [
             t,
             *pos,
             *vel,
             *wind,
-            *G_b,
+            *gradient_e,
             *air,
             *euler,
             *rates,
@@ -876,15 +876,40 @@ class _Recorder:
             *dev,
             *loads,
             *reported,
-            *arm,
         ]
         self.k = k + 1
 
     def result(self, **extra) -> JSBSimRun:
-        """The histories of the samples recorded so far."""
+        """The histories of the samples recorded so far (``extra``: the rest of the
+        :class:`JSBSimRun` fields)."""
+        from studies.encounter import earth_to_body, rotate_gradient
+
         rows = self.table[: self.k]
-        histories = {
-            name: rows[:, a:b].reshape((self.k, *shape))
-            for name, (a, b, shape) in self.columns.items()
-        }
-        return JSBSimRun(**histories, **extra)
+        c = {name: rows[:, part] for name, part in self.columns.items()}
+        air, euler, loads, reported = c["air"], c["euler"], c["loads"], c["reported"]
+        T = earth_to_body(euler[:, 0], euler[:, 1], euler[:, 2])
+        arm_in = _STRUCTURAL_TO_BODY * (self.aerorp_in - reported[:, 6:9])
+        return JSBSimRun(
+            time=c["time"][:, 0],
+            position_e=c["position_e"],
+            velocity_e=c["velocity_e"],
+            wind_e=c["wind_e"],
+            gradient_b=rotate_gradient(c["gradient_e"].reshape(-1, 3, 3), T),
+            airspeed=air[:, 0],
+            alpha=air[:, 1],
+            beta=air[:, 2],
+            dynamic_pressure=air[:, 3] * _PSF,
+            phi=euler[:, 0],
+            theta=euler[:, 1],
+            psi=euler[:, 2],
+            rates_b=c["rates_b"],
+            controls=c["controls"],
+            glide_path_deviation=c["deviations"][:, 0],
+            lateral_deviation=c["deviations"][:, 1],
+            shear_force_b=loads[:, :3] * LBF,
+            shear_moment_b=loads[:, 3:] * LBF * FT,
+            external_force_b=reported[:, :3] * LBF,
+            external_moment_b=reported[:, 3:6] * LBF * FT,
+            arm_b=arm_in * INCH,
+            **extra,
+        )

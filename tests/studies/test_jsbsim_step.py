@@ -16,7 +16,7 @@ import pytest
 
 from aero.coefficients import AeroCoefficients, Reference
 from aero.errors import FlowConditionError
-from studies.encounter import earth_to_body
+from studies.encounter import earth_to_body, rotate_gradient
 from studies.jsbsim import flight
 from studies.jsbsim.flight import JSBSimTrim, _earth_to_body, _Recorder, _shear_loads, _ShearLoads
 
@@ -151,25 +151,42 @@ def test_direction_cosines_of_one_attitude_equal_the_array_function():
     np.testing.assert_array_equal(one, batch, strict=True)
 
 
-def test_recorder_puts_each_value_in_its_history():
-    rec = _Recorder(3)
-    values = dict(
-        t=[1.0],
+def test_gradients_rotated_at_the_end_equal_those_of_every_step():
+    # The recorder rotates all the samples' gradients in one batched call; the loads of a
+    # step use the same rotation of one sample: exactly equal (the same einsum per sample)
+    rng = np.random.default_rng(13)
+    G_e = rng.normal(scale=0.05, size=(3000, 3, 3))
+    angles = rng.uniform(-1.0, 1.0, size=(3000, 3))
+    batch = rotate_gradient(G_e, earth_to_body(angles[:, 0], angles[:, 1], angles[:, 2]))
+    each = [
+        rotate_gradient(g, _earth_to_body(*a)) for g, a in zip(G_e, angles.tolist(), strict=True)
+    ]
+    np.testing.assert_array_equal(batch, np.array(each), strict=True)
+
+
+def test_recorder_puts_each_value_in_its_history_in_si_units():
+    # Unit factors from their definitions (1 ft = 0.3048 m, 1 in = 0.0254 m, 1 lbf =
+    # 4.4482216152605 N); JSBSim's structural axes are x aft, y right, z up.
+    lbf, ft, inch = 4.4482216152605, 0.3048, 0.0254
+    aerorp_in = np.array([600.0, 1.0, 50.0])
+    rec = _Recorder(3, aerorp_in)
+    G_e = np.arange(11.0, 20.0)
+    sample = dict(
+        t=1.0,
         pos=[2.0, 3.0, 4.0],
         vel=[5.0, 6.0, 7.0],
         wind=[8.0, 9.0, 10.0],
-        G_b=list(np.arange(11.0, 20.0)),
+        gradient_e=G_e.tolist(),
         air=(20.0, 21.0, 22.0, 23.0),
-        euler=(24.0, 25.0, 26.0),
+        euler=(0.0, 0.0, 0.0),
         rates=[27.0, 28.0, 29.0],
         controls=[30.0, 31.0, 32.0, 33.0],
         dev=(34.0, 35.0),
         loads=[36.0, 37.0, 38.0, 39.0, 40.0, 41.0],
-        reported=[42.0, 43.0, 44.0, 45.0, 46.0, 47.0],
-        arm=[48.0, 49.0, 50.0],
+        reported=[42.0, 43.0, 44.0, 45.0, 46.0, 47.0, 580.0, 2.0, 40.0],
     )
-    rec.add(0, **{k: v if k != "t" else v[0] for k, v in values.items()})
-    rec.add(1, **{k: [2 * x for x in v] if k != "t" else 2 * v[0] for k, v in values.items()})
+    rec.add(0, **sample)
+    rec.add(1, **{**sample, "t": 2.0, "euler": (0.0, 0.0, 0.5 * math.pi)})  # heading east
     trim = JSBSimTrim(70.0, 0.05, 0.0, 0.0, -0.05, 0.5, 0.0, 0.0, np.zeros(3))
     run = rec.result(gradient_terms=True, rate_hz=120.0, trim=trim)
     assert run.time.tolist() == [1.0, 2.0]  # the third row was never recorded
@@ -177,25 +194,31 @@ def test_recorder_puts_each_value_in_its_history():
         "position_e": [2.0, 3.0, 4.0],
         "velocity_e": [5.0, 6.0, 7.0],
         "wind_e": [8.0, 9.0, 10.0],
-        "gradient_b": [[11.0, 12.0, 13.0], [14.0, 15.0, 16.0], [17.0, 18.0, 19.0]],
+        "gradient_b": G_e.reshape(3, 3),  # level, heading north: body = earth axes
         "airspeed": 20.0,
         "alpha": 21.0,
         "beta": 22.0,
-        "dynamic_pressure": 23.0,
-        "phi": 24.0,
-        "theta": 25.0,
-        "psi": 26.0,
+        "dynamic_pressure": 23.0 * lbf / ft**2,
+        "phi": 0.0,
+        "theta": 0.0,
+        "psi": 0.0,
         "rates_b": [27.0, 28.0, 29.0],
         "controls": [30.0, 31.0, 32.0, 33.0],
         "glide_path_deviation": 34.0,
         "lateral_deviation": 35.0,
-        "shear_force_b": [36.0, 37.0, 38.0],
-        "shear_moment_b": [39.0, 40.0, 41.0],
-        "external_force_b": [42.0, 43.0, 44.0],
-        "external_moment_b": [45.0, 46.0, 47.0],
-        "arm_b": [48.0, 49.0, 50.0],
+        "shear_force_b": np.array([36.0, 37.0, 38.0]) * lbf,
+        "shear_moment_b": np.array([39.0, 40.0, 41.0]) * lbf * ft,
+        "external_force_b": np.array([42.0, 43.0, 44.0]) * lbf,
+        "external_moment_b": np.array([45.0, 46.0, 47.0]) * lbf * ft,
+        # c.g. 20 in ahead of, 1 in right of and 10 in below AERORP
+        "arm_b": np.array([-20.0, -1.0, -10.0]) * inch,
     }
     for name, first in expected.items():
-        got = getattr(run, name)
-        np.testing.assert_array_equal(got[0], first, err_msg=name)
-        np.testing.assert_array_equal(got[1], 2 * np.asarray(first), err_msg=name)
+        # 1e-15 relative: the same products as here, up to the order of two factors
+        np.testing.assert_allclose(getattr(run, name)[0], first, rtol=1e-15, err_msg=name)
+    # heading east: body x = east, body y = south; u_b = (U_e[1], -U_e[0], U_e[2]) and the
+    # same for the coordinates; 1e-14 1/s: cos(pi/2) = 6e-17, not 0, times entries of 19
+    P = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    G = G_e.reshape(3, 3)
+    np.testing.assert_allclose(run.gradient_b[1], P @ G @ P.T, rtol=0.0, atol=1e-14)
+    assert run.psi[1] == 0.5 * math.pi
