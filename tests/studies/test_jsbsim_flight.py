@@ -242,3 +242,50 @@ def test_a_shear_velocity_past_one_stops_the_flight_with_its_histories():
     # 300 m at 72 m/s: about 4.2 s of histories, the last sample just before the limit
     assert 3.5 < run.time[-1] < 5.0
     assert run.position_e[-1, 0] <= PATH.start + 301.0
+
+
+def test_an_alpha_past_the_linear_range_stops_the_flight_with_its_histories():
+    # An updraft growing to 40 m/s over 200 m from 300 m into the window: at 72 m/s the
+    # angle of attack climbs towards atan(40/72) = 29 deg and passes the 15 deg end of the
+    # coefficients' range inside the ramp (X from 300 to 500 m: t from 4.2 to 7 s).
+    from aero.windfield import WindField
+
+    class Updraft(WindField):
+        def _evaluate(self, points):
+            s = np.clip(points[:, 0] - (PATH.start + 300.0), 0.0, 200.0)
+            vel, grad = np.zeros_like(points), np.zeros((len(points), 3, 3))
+            vel[:, 2] = -0.2 * s
+            grad[:, 2, 0] = np.where((s > 0.0) & (s < 200.0), -0.2, 0.0)
+            return vel, grad
+
+    with pytest.raises(
+        jsb.JSBSimFlightError, match=r"alpha = 15\.\d\d deg left the coefficients' range -10\.\.15"
+    ) as e:
+        jsb.fly_approach(Updraft(), path=PATH, duration=12.0)
+    run = e.value.run
+    assert 300.0 / 72.0 < run.time[-1] < 500.0 / 72.0
+    # the last sample recorded is the last inside, within 0.5 deg of the end: the wind's
+    # rate, 0.2 1/s x 72 m/s = 14 m/s^2, turns alpha by about 11 deg/s, 0.1 deg a step
+    assert math.degrees(run.alpha[-1]) <= 15.0 < math.degrees(run.alpha.max()) + 0.5
+
+
+def test_leaving_the_wind_field_stops_the_flight_with_its_histories():
+    # A calm field that ends 400 m into the window: the flight stops with the field's own
+    # error when the c.g. passes its end (not when the prediction ahead does), at
+    # 400 m / 72 m/s = 5.6 s.
+    from aero.errors import WindFieldError
+    from aero.windfield import WindField
+
+    end = PATH.start + 400.0
+
+    class Edge(WindField):
+        def _evaluate(self, points):
+            if np.any(points[:, 0] > end):
+                raise WindFieldError(f"the point lies past the field's end at X = {end:.0f} m")
+            return np.zeros_like(points), np.zeros((len(points), 3, 3))
+
+    with pytest.raises(jsb.JSBSimFlightError, match=r"past the field's end .* \(at t = ") as e:
+        jsb.fly_approach(Edge(), path=PATH, duration=12.0)
+    run = e.value.run
+    assert run.position_e[-1, 0] <= end < run.position_e[-1, 0] + 1.0  # 0.6 m per step
+    assert 5.0 < run.time[-1] < 6.0
