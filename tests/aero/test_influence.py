@@ -223,9 +223,13 @@ def test_memory_is_one_influence_matrix_plus_chunks(make_wing_tail):
     ac = make_wing_tail(n_chord=10, n_span=66)  # 1980 panels: A is 31 MB
     lat = build_lattice(ac)
     n = lat.n_panels
-    # Once untraced first: if numba is loaded (other tests), the compiled kernel is chosen
-    # and its first call loads it (about 20 MB of Python objects, whatever the lattice
-    # size); the arrays of the solve are what this test bounds.
+    # The kernel is chosen by what the process did before (numba loaded, or enough numpy
+    # kernel evaluations: test order): load the compiled one first where numba is
+    # installed, so that both solves below use the same kernel. Once untraced first: the
+    # compiled kernel's first call loads it (about 20 MB of Python objects, whatever the
+    # lattice size); the arrays of the solve are what this test bounds.
+    if importlib.util.find_spec("numba") is not None:
+        import aero.strip_kernel  # noqa: F401
     linearise(lat, cache=False, workers=1).coefficients(alpha=0.05)
     tracemalloc.start()
     try:
