@@ -26,7 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from studies.report.content import ReportFigure, StudyOutput
-from studies.report.figures.render import draw_png, start_method
+from studies.report.figures.render import draw_png, start_forked, start_method
 
 
 @dataclass(frozen=True)
@@ -83,11 +83,7 @@ class StudyChildren:
         """Fork a child that runs ``study(options, {})`` and draws its figures."""
         receive, send = self._ctx.Pipe(duplex=False)
         proc = self._ctx.Process(target=_run_in_child, args=(send, study, options))
-        with warnings.catch_warnings():
-            # fork in a process with threads (Python >= 3.12 warns): the child runs numpy,
-            # numba and matplotlib's Agg code of its own; it takes no lock of another thread
-            warnings.filterwarnings("ignore", message=".*fork.*", category=DeprecationWarning)
-            proc.start()
+        start_forked(proc)
         send.close()
         self._jobs[name] = (receive, proc)
 

@@ -159,3 +159,20 @@ def test_a_study_that_inherits_the_preparation_forks_after_it(tmp_path, inherits
     build_report(tmp_path / "r", studies=studies, progress=False)
     page = (tmp_path / "r" / "index.html").read_text()
     assert f"<p>{seen}</p>" in page
+
+
+def _freeze_count(options, shared):
+    import gc
+
+    return StudyOutput(title="gc", text=f"frozen {gc.get_freeze_count() > 0}")
+
+
+@needs_fork
+def test_the_child_inherits_a_frozen_heap_and_this_process_gets_it_back(tmp_path):
+    # frozen in the child, its collections leave the inherited objects (and their pages)
+    # alone; unfrozen here right after the fork, this process collects them as before
+    import gc
+
+    build_report(tmp_path / "r", studies=[("g", separate(_freeze_count))], progress=False)
+    assert "<p>frozen True</p>" in (tmp_path / "r" / "index.html").read_text()
+    assert gc.get_freeze_count() == 0

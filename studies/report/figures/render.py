@@ -47,6 +47,26 @@ def draw_png(fig: Figure, *, dpi: int = DPI) -> tuple[bytes, str]:
     return buf.getvalue(), "none" if engine is None else "constrained"
 
 
+def start_forked(proc) -> None:
+    """Start the forked ``proc`` with the garbage collector's objects frozen (``gc.freeze``):
+    the child's collections then leave the inherited heap alone, instead of walking every
+    object of it and so copying each page it touches (copy-on-write). This process unfreezes
+    them at once; the child, short-lived, keeps them frozen."""
+    import gc
+    import warnings
+
+    gc.freeze()
+    try:
+        with warnings.catch_warnings():
+            # Python >= 3.12 warns of fork in a process with threads (BLAS, thread pools):
+            # the child only computes and draws with code of its own and sends bytes, it
+            # takes no lock of another thread
+            warnings.filterwarnings("ignore", message=".*fork.*", category=DeprecationWarning)
+            proc.start()
+    finally:
+        gc.unfreeze()
+
+
 def start_method():
     """The ``fork`` context of multiprocessing, or None where there is none (a child then
     inherits the figures and everything computed, nothing pickled)."""
@@ -81,16 +101,9 @@ class BackgroundRenderer:
         """Start drawing ``figures`` (objects with ``.stem`` and ``.figure``) in a child."""
         if self._ctx is None or not figures:
             return
-        import warnings
-
         receive, send = self._ctx.Pipe(duplex=False)
         proc = self._ctx.Process(target=_draw_in_child, args=(send, tuple(figures)))
-        with warnings.catch_warnings():
-            # Python >= 3.12 warns of fork in a process with threads (BLAS, thread pools):
-            # the child only draws with matplotlib's Agg and sends bytes, no other thread's
-            # lock is taken there
-            warnings.filterwarnings("ignore", message=".*fork.*", category=DeprecationWarning)
-            proc.start()
+        start_forked(proc)
         send.close()
         self._jobs.append((receive, proc))
 
