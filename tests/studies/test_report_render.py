@@ -46,7 +46,8 @@ def test_children_draw_the_same_bytes_as_this_process():
     assert sorted(drawn) == ["a", "b", "c"]
     assert counted == [2, 1]  # one call per submitted study, with its number of figures
     for k, stem in enumerate("abc"):
-        assert drawn[stem] == png_bytes(_figure(k))  # byte for byte
+        # byte for byte, with the layout the child used (these figures: constrained)
+        assert drawn[stem] == (png_bytes(_figure(k)), "constrained")
     assert renderer.collect() == {}  # nothing left
 
 
