@@ -551,15 +551,13 @@ class _Autopilot:
         self.start, self.along, self.right = _path_geometry(path)
         self.centre = np.array([path.center[0], path.center[1], 0.0])
         self.tan_gamma = math.tan(path.gamma)
-        self.crossing_height = float(path.crossing_height)
 
     def deviations(self, pos: np.ndarray, vel: np.ndarray) -> tuple[float, float, float, float]:
         """Height above the glide path [m], distance right of the track [m] and their
         rates [m/s]: ``dh, dy, dh_dot, dy_dot``."""
         rel = pos - self.centre
         s = float(rel @ self.along)
-        height = self.crossing_height - s * self.tan_gamma  # path.height_at(s)
-        dh = -float(pos[2]) - height
+        dh = -float(pos[2]) - float(self.path.height_at(s))
         dy = float(rel @ self.right) - self.path.lateral_offset
         v_along = float(vel @ self.along)
         dh_dot = -float(vel[2]) + v_along * self.tan_gamma
