@@ -395,6 +395,16 @@ def _lateral_figures(sweeps: LateralSweeps, mm) -> tuple[ReportFigure, ...]:
     return figures
 
 
+def prepare_lateral(options: ReportOptions) -> None:
+    """The twin-jet's lattice factorised in the report's process before the lateral study
+    forks (``aero.solver.linearise`` keeps it per process): the coefficients study needs it
+    too, at another alpha, so it is factorised once, not once in each process (about 1 s
+    of CPU at full resolution)."""
+    from lateral.model import load_airplane
+
+    coefficients_for("twin-jet", options, {}, alpha=load_airplane().condition.alpha0)
+
+
 def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
     """Baseline, sweeps over dW/dZ (Figs. 9-10), root locus, mode map and levels."""
     cal, model, coeffs = _lateral_model(options, shared)

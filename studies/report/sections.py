@@ -16,7 +16,7 @@ from studies.report.campaign import study_campaign
 from studies.report.coefficients import study_coefficients, study_lifting_line
 from studies.report.dynamics import study_dynamics
 from studies.report.encounter import study_encounter, study_encounter_fin
-from studies.report.lateral import study_lateral
+from studies.report.lateral import prepare_lateral, study_lateral
 from studies.report.parallel import separate
 from studies.report.simulation import prepare_simulation, study_simulation
 
@@ -27,7 +27,7 @@ STUDIES = (
     ("lifting_line", study_lifting_line),
     ("encounter", study_encounter),
     ("encounter_fin", study_encounter_fin),
-    ("lateral", separate(study_lateral, inherits_preparation=True)),
+    ("lateral", separate(study_lateral, prepare_lateral, inherits_preparation=True)),
     ("dynamics", study_dynamics),
     ("simulation", separate(study_simulation, before_fork=prepare_simulation)),
     ("campaign", separate(study_campaign)),

@@ -176,3 +176,20 @@ def test_the_child_inherits_a_frozen_heap_and_this_process_gets_it_back(tmp_path
     build_report(tmp_path / "r", studies=[("g", separate(_freeze_count))], progress=False)
     assert "<p>frozen True</p>" in (tmp_path / "r" / "index.html").read_text()
     assert gc.get_freeze_count() == 0
+
+
+def test_the_lateral_preparation_factorises_the_lattice_the_coefficients_study_reuses():
+    # prepare_lateral runs here before the lateral study forks: the twin-jet's lattice is
+    # then factorised once for both processes, and the coefficients study (another alpha)
+    # finds it in this process's cache instead of factorising it again
+    from aero.solver import _linearise_cached
+    from studies.report.common import coefficients_for
+    from studies.report.lateral import prepare_lateral
+
+    options = ReportOptions(fast=True)
+    _linearise_cached.cache_clear()
+    prepare_lateral(options)
+    coefficients_for("twin-jet", options, {}, alpha=0.05)
+    info = _linearise_cached.cache_info()
+    _linearise_cached.cache_clear()
+    assert (info.misses, info.hits) == (1, 1)
