@@ -6,13 +6,16 @@ figures). The project's figures are laid out once instead: :func:`panels` places
 panels with margins given in inches (:class:`Margins`), the figure is drawn, and
 :func:`misfits` looks at the drawn pixels for what a fixed layout can get wrong:
 
-- ink on the outermost pixels of the picture (a label cut at the edge): that margin is
-  too small;
-- no blank pixel column between two panels side by side over their common height, or no
-  blank row between two panels one above the other (a tick label or title of one running
-  into the other): the space between them is too small;
-- a figure-level text (the suptitle) overlapping a panel's title or frame: the top margin
-  is too small.
+- ink on the outermost pixels of the picture, or a title or axis label past them (a label
+  cut at the edge): that margin is too small;
+- fewer than :data:`MIN_GAP_PT` of blank pixel columns in a row between two panels side by
+  side (from one's frame to the other's y label), or of blank rows between two panels one
+  above the other (from one's frame to the other's title): the space between them is too
+  small (a tick label, colour bar or title of one running into the other);
+- a figure-level text (the suptitle) overlapping a panel's title, labels or frame: the top
+  margin is too small;
+- two titles or axis labels overlapping (say a panel's title and its own y label): a
+  design fault no margin mends, reported as ``"labels"``.
 
 Where something does not fit, :func:`draw_fixed` widens what was too small by
 :data:`GROWTH_IN` and draws again, at most :data:`MAX_GROWTH` times; the figure's own
@@ -32,6 +35,9 @@ import numpy as np
 #: inks some of it unless a gap between its glyphs falls there (a space at 10 pt and
 #: 110 dpi is about 3 px wide); matplotlib's constrained layout pads 3 pt (4.6 px).
 EDGE_PX = 6
+#: Least space between the decorations of two neighbouring panels [pt]: wider than any
+#: space inside one panel's decorations (tick length and padding 3.5 pt, label padding 4 pt).
+MIN_GAP_PT = 5.0
 #: What a margin or a space between panels grows by when something did not fit [in].
 GROWTH_IN = 0.3
 #: Most redraws with grown margins.
@@ -155,26 +161,33 @@ def draw_fixed(fig, *, dpi: float) -> tuple[bytes, str]:
         bad = misfits(fig)
         if not bad:
             return png, "fixed" if grown == 0 else f"fixed, margins grown {grown} times"
-        wider = replace(grid, margins=grid.margins.grown(bad))
-        if grown == MAX_GROWTH or not _fits_figure(fig, wider):
+        growable = bad & set(SIDES)
+        wider = replace(grid, margins=grid.margins.grown(growable))
+        if not growable or grown == MAX_GROWTH or not _fits_figure(fig, wider):
             break
         grid = wider
         _adjust(fig, grid)
         _FIXED[fig] = grid
-    return png, "fixed, did not fit: " + ", ".join(s for s in SIDES if s in bad)
+    return png, "fixed, did not fit: " + ", ".join(s for s in (*SIDES, "labels") if s in bad)
 
 
 def misfits(fig) -> set[str]:
-    """What was too small in the figure's last drawing (names of :data:`SIDES`; empty if
-    everything fitted). Reads the pixels of the figure's Agg canvas after a draw."""
+    """What did not fit in the figure's last drawing: names of :data:`SIDES` (what was too
+    small) and ``"labels"`` (two labels of the figure overlap: a design fault that no
+    margin mends); empty if everything fitted. Reads the pixels of the figure's Agg canvas
+    and the extents of its titles and axis labels after a draw."""
     img = np.asarray(fig.canvas.buffer_rgba())
     blank = np.all(img == _background(fig), axis=-1)
-    bad = _edges(blank)
-    boxes = _panel_boxes(fig, blank.shape)
-    for a in boxes:
-        for b in boxes:
-            bad |= _gaps(blank, a, b)
-    if _figure_texts_collide(fig, blank.shape):
+    renderer = fig.canvas.get_renderer()
+    panels = [_Panel.of(ax, renderer, blank.shape) for ax in _grid_axes(fig)]
+    bad = _edges(blank) | _texts_outside(panels, blank.shape)
+    gap = int(math.ceil(MIN_GAP_PT / 72.0 * fig.dpi))
+    for a in panels:
+        for b in panels:
+            bad |= _gaps(blank, a, b, gap)
+    if _labels_collide(panels):
+        bad.add("labels")
+    if _figure_texts_collide(fig, panels, renderer, blank.shape):
         bad.add("top")
     return bad
 
@@ -196,62 +209,112 @@ def _edges(blank: np.ndarray) -> set[str]:
     return {side for side, px in inked.items() if not px.all()}
 
 
-def _panel_boxes(fig, shape) -> list[tuple[int, int, int, int]]:
-    """(col0, col1, row0, row1) in pixels (rows from the top) of every grid panel's frame
-    (colour bars included, insets not)."""
+def _grid_axes(fig) -> list:
+    """The figure's panels (colour bars included, insets not)."""
+    return [ax for ax in fig.axes if ax.get_subplotspec() is not None and ax.get_visible()]
+
+
+def _pixels(bbox, shape) -> tuple[int, int, int, int]:
+    """(col0, col1, row0, row1) in pixels, rows from the top, of a display-space bbox."""
+    h, _ = shape
+    return (
+        int(math.floor(bbox.x0)),
+        int(math.ceil(bbox.x1)),
+        int(math.floor(h - bbox.y1)),
+        int(math.ceil(h - bbox.y0)),
+    )
+
+
+@dataclass(frozen=True)
+class _Panel:
+    """One panel's frame and its drawn labels, in pixels (col0, col1, row0, row1)."""
+
+    frame: tuple[int, int, int, int]
+    title: tuple[int, int, int, int] | None
+    ylabel: tuple[int, int, int, int] | None
+    labels: tuple[tuple[int, int, int, int], ...]
+
+    @classmethod
+    def of(cls, ax, renderer, shape) -> _Panel:
+        def box(text):
+            if not (text.get_visible() and text.get_text()):
+                return None
+            return _pixels(text.get_window_extent(renderer), shape)
+
+        title, ylabel = box(ax.title), box(ax.yaxis.label)
+        others = [ax.xaxis.label, ax.xaxis.get_offset_text(), ax.yaxis.get_offset_text()]
+        labels = tuple(b for b in (title, ylabel, *(box(t) for t in others)) if b is not None)
+        frame = _pixels(ax.get_window_extent(renderer), shape)
+        return cls(frame, title, ylabel, labels)
+
+
+def _texts_outside(panels, shape) -> set[str]:
+    """The sides where a title or axis label passes the frame of :data:`EDGE_PX` (a label
+    wholly outside the picture leaves no ink to see)."""
     h, w = shape
-    out = []
-    for ax in fig.axes:
-        if ax.get_subplotspec() is None or not ax.get_visible():
-            continue
-        p = ax.get_position()
-        out.append(
-            (
-                int(math.floor(p.x0 * w)),
-                int(math.ceil(p.x1 * w)),
-                int(math.floor((1.0 - p.y1) * h)),
-                int(math.ceil((1.0 - p.y0) * h)),
-            )
-        )
+    e = EDGE_PX
+    out = set()
+    for p in panels:
+        for c0, c1, r0, r1 in p.labels:
+            past = {"left": c0 < e, "right": c1 > w - e, "bottom": r1 > h - e, "top": r0 < e}
+            out |= {side for side, beyond in past.items() if beyond}
     return out
 
 
-def _gaps(blank: np.ndarray, a, b) -> set[str]:
-    """"wspace" if ``b`` lies right of ``a`` with no blank column between them over their
-    common rows, "hspace" if ``b`` lies below ``a`` with no blank row between them over
-    their common columns."""
-    ac0, ac1, ar0, ar1 = a
-    bc0, bc1, br0, br1 = b
+def _longest_blank_run(lines: np.ndarray) -> int:
+    """The most consecutive True entries of ``lines`` (one bool per pixel row or column)."""
+    best = run = 0
+    for blank in lines.tolist():
+        run = run + 1 if blank else 0
+        best = max(best, run)
+    return best
+
+
+def _gaps(blank: np.ndarray, a: _Panel, b: _Panel, gap: int) -> set[str]:
+    """"wspace" if ``b`` lies right of ``a`` and no ``gap`` blank pixel columns in a row
+    separate ``a``'s frame from ``b``'s y label (or frame) over their common rows;
+    "hspace" likewise down, from ``a``'s frame to ``b``'s title (or frame). A run of
+    ``gap`` is wider than any space inside one panel's decorations (tick marks to tick
+    labels, tick labels to the axis label: 3.5-4 pt), so it is the space between the two
+    panels' decorations; the band ends at ``b``'s label because a title sits 6 pt above
+    its frame."""
+    ac0, ac1, ar0, ar1 = a.frame
+    bc0, bc1, br0, br1 = b.frame
     out = set()
     rows = slice(max(ar0, br0), min(ar1, br1))
     if bc0 >= ac1 and rows.start < rows.stop:
-        band = blank[rows, ac1 + 1 : bc0 - 1]
-        if band.size == 0 or not band.all(axis=0).any():
+        end = bc0 if b.ylabel is None else min(bc0, b.ylabel[0])
+        band = blank[rows, ac1 + 1 : end - 1]
+        if band.shape[1] < gap or _longest_blank_run(band.all(axis=0)) < gap:
             out.add("wspace")
     cols = slice(max(ac0, bc0), min(ac1, bc1))
     if br0 >= ar1 and cols.start < cols.stop:
-        band = blank[ar1 + 1 : br0 - 1, cols]
-        if band.size == 0 or not band.all(axis=1).any():
+        end = br0 if b.title is None else min(br0, b.title[2])
+        band = blank[ar1 + 1 : end - 1, cols]
+        if band.shape[0] < gap or _longest_blank_run(band.all(axis=1)) < gap:
             out.add("hspace")
     return out
 
 
-def _figure_texts_collide(fig, shape) -> bool:
+def _overlap(a, b) -> bool:
+    return a[0] < b[1] and b[0] < a[1] and a[2] < b[3] and b[2] < a[3]
+
+
+def _labels_collide(panels) -> bool:
+    """True if two titles or axis labels (of one panel or of two) overlap."""
+    boxes = [box for p in panels for box in p.labels]
+    return any(
+        _overlap(boxes[i], boxes[j]) for i in range(len(boxes)) for j in range(i + 1, len(boxes))
+    )
+
+
+def _figure_texts_collide(fig, panels, renderer, shape) -> bool:
     """True if a figure-level text (suptitle, supxlabel ...) overlaps a panel's frame or
-    title (extents of the last drawing)."""
+    one of its labels (extents of the last drawing)."""
     texts = [t for t in fig.texts if t.get_visible() and t.get_text()]
-    if not texts:
-        return False
-    renderer = fig.canvas.get_renderer()
-    others = []
-    for ax in fig.axes:
-        if ax.get_subplotspec() is None:
-            continue
-        others.append(ax.get_window_extent(renderer))
-        if ax.title.get_visible() and ax.title.get_text():
-            others.append(ax.title.get_window_extent(renderer))
+    others = [box for p in panels for box in (p.frame, *p.labels)]
     for t in texts:
-        box = t.get_window_extent(renderer)
-        if any(box.overlaps(o) for o in others):
+        box = _pixels(t.get_window_extent(renderer), shape)
+        if any(_overlap(box, o) for o in others):
             return True
     return False

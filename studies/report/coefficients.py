@@ -144,7 +144,7 @@ def study_coefficients(options: ReportOptions, shared: dict) -> StudyOutput:
     from studies.layout import Margins, panels
 
     fig_beta = Figure(figsize=(10, 4))
-    ax_l, ax_m = panels(fig_beta, 1, 2, margins=Margins(left=1.05, top=0.35, wspace=0.5))
+    ax_l, ax_m = panels(fig_beta, 1, 2, margins=Margins(left=1.05, top=0.35, wspace=0.75))
     for k, g in enumerate(PITCH_GROUP):
         ax_l.plot(SIDESLIP_DEG, cross_l[:, k], "o-", ms=3, label=f"C_l_{g}")
     for k, g in enumerate(LATERAL_GROUP):
@@ -207,6 +207,7 @@ def study_lifting_line(options: ReportOptions, shared: dict) -> StudyOutput:
     from matplotlib.figure import Figure
 
     from lateral.shear import TWIN_JET_TAPER, lifting_line_k
+    from studies.layout import Margins, panels
 
     wing = coefficients_for("twin-jet-wing", options, shared, alpha=ALPHA_COEFFICIENTS)
     i = ROWS.index("C_l")
@@ -220,7 +221,7 @@ def study_lifting_line(options: ReportOptions, shared: dict) -> StudyOutput:
     ll_D[COLUMNS.index("w_y")] = k
 
     fig = Figure(figsize=(10, 4))
-    axes = fig.subplots(1, 2)
+    axes = panels(fig, 1, 2, margins=Margins(left=0.6, bottom=0.45, top=0.6, wspace=0.6))
     x = np.arange(9)
     for ax, lattice, theory, title in (
         (axes[0], wing.C[i], ll_C, "slopes C_l_alpha_s [per rad]"),

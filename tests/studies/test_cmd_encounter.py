@@ -718,3 +718,14 @@ def test_air_data_says_the_alpha_range_is_drawn_with_the_sign_flipped(stand_in_s
     words = " ".join(t.get_text() for a in fig.axes for t in (a.title, *a.texts))
     assert "-3..13 deg" in words and "sign flipped" in words  # ... and the figure says so
     assert "-13..3 deg" in words
+
+
+def test_a_track_far_from_the_cell_draws_a_calm_plane_without_warnings(tmp_path, capsys):
+    # 1500 m from the vicroy cell the field is ~1e-41 m/s: drawn as calm, with a note,
+    # not as a colour scale of round-off (and no division by its zero arrows' scale)
+    from studies.cli import main
+
+    assert main(["encounter", "--lateral-offset", "1500", "--out", str(tmp_path / "o")]) == 0
+    err = capsys.readouterr().err
+    assert "divide by zero" not in err and "invalid value" not in err
+    assert (tmp_path / "o" / "encounter_path.png").is_file()

@@ -120,3 +120,25 @@ def test_bad_margins_and_a_figure_with_a_layout_engine_are_refused():
         panels(Figure(layout="constrained"))
     with pytest.raises(ValueError, match="leave panels of"):
         panels(Figure(figsize=(2.0, 2.0)), margins=Margins(left=1.0, right=0.9))
+
+
+def test_labels_running_into_the_neighbours_y_label_are_seen_past_its_own_padding():
+    # the left panel's tick labels on its right side run into the right panel's y label;
+    # a blank column still separates that label from its own tick labels (label padding),
+    # so the space must be measured from the frame to the neighbour's label, in a run
+    fig = Figure(figsize=(8.0, 3.5))
+    left, right = panels(fig, 1, 2, margins=Margins(wspace=0.55))
+    left.yaxis.tick_right()
+    left.set_yticks([0.0, 1.0], ["-0.00025", "0.00025"])
+    right.set_ylabel("eigenvalue [1/s]")
+    assert "wspace" in _first_misfits(fig)
+
+
+def test_a_title_over_its_own_tall_y_label_cannot_be_mended_by_margins():
+    # the title, wider than its panel, reaches over the y label, taller than the panel
+    fig = Figure(figsize=(5.0, 2.5))
+    ax = panels(fig, margins=Margins(left=1.0))
+    ax.set_title("a title far wider than the panel it is centred on, wider still")
+    ax.set_ylabel("a y label taller than the panel")
+    png, how = draw_png(fig)
+    assert how.startswith("fixed, did not fit:") and how.endswith("labels")

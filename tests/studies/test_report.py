@@ -106,8 +106,8 @@ def test_every_figure_fits_its_fixed_layout_at_the_first_drawing(report):
     layouts = json.loads((out / "manifest.json").read_text())["figure_layouts"]
     assert set(layouts) == {f.stem for s in result.studies for f in s.figures}
     # margins that had to grow cost a second drawing (or more): the defaults must fit at
-    # once; one figure (Fig. 8) sets its axes itself and has no layout to check
-    assert {k: v for k, v in layouts.items() if v != "fixed"} == {"fig8_lifting_line": "none"}
+    # once, and no two labels may overlap (which no margin mends)
+    assert {k: v for k, v in layouts.items() if v != "fixed"} == {}
 
 
 def test_baseline_row_matches_to_four_figures_and_says_by_construction(report):

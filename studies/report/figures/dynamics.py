@@ -19,7 +19,7 @@ def plot_path_modes(paths: dict[tuple[str, str], PathModes], x_m: np.ndarray) ->
     """Dutch-roll damping and roll-root changes along the path for each (model, terms),
     with the strong-gradient region shaded and the paper's 15-25 % band marked."""
     fig = Figure(figsize=(9.0, 6.4))
-    margins = Margins(left=0.8, top=0.65, wspace=0.5, hspace=0.2)
+    margins = Margins(left=0.8, top=0.65, wspace=0.7, hspace=0.2)
     axes = panels(fig, 2, 2, margins=margins, sharex=True)
     models = sorted({m for m, _ in paths}, key=["paper", "consistent"].index)
     for col, model in enumerate(models):

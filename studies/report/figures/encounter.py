@@ -27,6 +27,11 @@ from studies.layout import Margins, panels
 
 _MOMENTS = (("C_l", 3, "rolling"), ("C_m", 4, "pitching"), ("C_n", 5, "yawing"))
 
+#: Largest wind speed [m/s] in the plane of the track below which :func:`figure_path`
+#: draws the plane as calm (a track kilometres from the cell meets 1e-40 m/s of round-off,
+#: which a colour scale of its own would show as a field).
+CALM_WIND = 1e-6
+
 
 def _check(obj, cls, name):
     if not isinstance(obj, cls):
@@ -66,6 +71,9 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
     vel = np.asarray(vel).reshape(n_h, n_x, 3)
     along = vel[..., 0] * math.cos(chi) + vel[..., 1] * math.sin(chi)
     up = -vel[..., 2]
+    calm = float(np.hypot(along, up).max())
+    if calm < CALM_WIND:  # far from the cell: round-off, not wind, drawn as calm
+        along, up = np.zeros_like(along), np.zeros_like(up)
     fig = Figure(figsize=(8.0, 4.2))
     ax = panels(fig, margins=Margins(left=0.75, right=0.8, top=0.35))
     lim = float(np.max(np.abs(up))) or 1.0
@@ -75,6 +83,32 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
     cbar = fig.colorbar(cs, ax=ax, label="vertical wind (up) [m/s]")
     ticks = MaxNLocator(nbins=8, symmetric=True).tick_values(-lim, lim)
     cbar.set_ticks(ticks[(ticks >= levels[0]) & (ticks <= levels[-1])])
+    if calm >= CALM_WIND:
+        _wind_arrows(ax, S, H, along, up, n_x, n_h)
+    ax.plot(result.s, result.height, "k-", lw=2.0, label="flight path")
+    ax.set_xlabel("distance along track from the point abeam the centre [m]")
+    ax.set_ylabel("height [m]")
+    ax.set_ylim(0.0, h_top)
+    if calm < CALM_WIND:
+        ax.text(  # below the path, which descends from the upper left
+            0.5,
+            0.2,
+            f"no wind in this plane (largest |wind| {calm:.1e} m/s: round-off)",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize="small",
+        )
+    ax.set_title(
+        f"Path through the microburst (offset {path.lateral_offset:.0f} m, "
+        f"crossing height {path.crossing_height:.0f} m)"
+    )
+    ax.legend(loc="upper right")
+    return fig
+
+
+def _wind_arrows(ax, S, H, along, up, n_x: int, n_h: int) -> None:
+    """In-plane wind arrows on a coarser grid, with a key of a round speed."""
     step_x = max(n_x // 24, 1)
     step_h = max(n_h // 12, 1)
     arrows = ax.quiver(
@@ -89,20 +123,9 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
         color="0.2",
     )
     speed = float(np.hypot(along, up).max())
-    if speed > 0.0:
-        # The arrows' scale: one arrow of a round speed near half the largest.
-        ref = float(MaxNLocator(nbins=2, steps=[1, 2, 5, 10]).tick_values(0.0, speed / 2)[1])
-        ax.quiverkey(arrows, 0.04, 0.06, ref, f"wind {ref:g} m/s", labelpos="E", coordinates="axes")
-    ax.plot(result.s, result.height, "k-", lw=2.0, label="flight path")
-    ax.set_xlabel("distance along track from the point abeam the centre [m]")
-    ax.set_ylabel("height [m]")
-    ax.set_ylim(0.0, h_top)
-    ax.set_title(
-        f"Path through the microburst (offset {path.lateral_offset:.0f} m, "
-        f"crossing height {path.crossing_height:.0f} m)"
-    )
-    ax.legend(loc="upper right")
-    return fig
+    # The arrows' scale: one arrow of a round speed near half the largest.
+    ref = float(MaxNLocator(nbins=2, steps=[1, 2, 5, 10]).tick_values(0.0, speed / 2)[1])
+    ax.quiverkey(arrows, 0.04, 0.06, ref, f"wind {ref:g} m/s", labelpos="E", coordinates="axes")
 
 
 def figure_air_data(result: EncounterResult) -> Figure:
@@ -165,9 +188,9 @@ def figure_increments(result: EncounterResult) -> Figure:
     for ax, (name, row, word), peak in zip(axs, _MOMENTS, peaks, strict=True):
         if peak <= ROUND_OFF_FRACTION * largest:
             ax.plot(result.s, np.zeros_like(result.s))
-            ax.text(
+            ax.text(  # above the zero line, not on it
                 0.5,
-                0.5,
+                0.75,
                 f"zero to round-off (peak |d{name}| = {peak:.1e}): no lateral gradient on "
                 "this track",
                 transform=ax.transAxes,
@@ -239,7 +262,8 @@ def figure_authority(authority: PaperAuthority, result: EncounterResult) -> Figu
     margins = Margins(left=0.9, right=1.95, top=0.35, hspace=0.2)
     axs = panels(fig, 2, 1, margins=margins, sharex=True)
     for ax, pct, paper, label in (
-        (axs[0], authority.roll_pct, PAPER_PEAK_ROLL_PCT, "roll (aileron + spoiler + rudder)"),
+        # on two lines: on one it was taller than the panel and met the title
+        (axs[0], authority.roll_pct, PAPER_PEAK_ROLL_PCT, "roll\n(aileron + spoiler + rudder)"),
         (axs[1], authority.elevator_pct, PAPER_PEAK_ELEVATOR_PCT, "elevator"),
     ):
         ax.plot(result.s, pct, label="this project")
@@ -295,7 +319,7 @@ def figure_allocation(allocation: Allocation, result: EncounterResult) -> Figure
         )
         drawn.append((name, curve))
     axs[1].set_ylabel("deflection / largest travel [-]")
-    axs[1].legend(ncol=4, fontsize="small", loc="lower right")  # below the flat tails
+    axs[1].legend(ncol=4, fontsize="small", loc="best")  # where it hides the least
     axs[1].set_xlabel("distance along track [m]")
     axs[0].set_title(f"Control allocation (CasADi {allocation.solver})")
     return fig

@@ -193,7 +193,7 @@ def plot_root_locus(
     b_in = (points.breakaway_k >= lo) & (points.breakaway_k <= hi)
     c_in = (points.crossing_k >= lo) & (points.crossing_k <= hi)
     fig = Figure(figsize=(10, 4.5))
-    axes = panels(fig, 1, 2, margins=Margins(left=0.75, right=0.9, top=0.35, wspace=0.8))
+    axes = panels(fig, 1, 2, margins=Margins(left=0.75, right=0.9, top=0.35, wspace=1.1))
     for ax, lim in zip(axes, (None, window), strict=True):
         sc = None
         for j in range(loci.shape[1]):
