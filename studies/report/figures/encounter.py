@@ -285,7 +285,8 @@ def figure_allocation(allocation: Allocation, result: EncounterResult) -> Figure
     if allocation.n_points != result.n_points:
         raise StudyError("allocation and result must cover the same points")
     fig = Figure(figsize=(8.0, 5.5))
-    axs = panels(fig, 2, 1, margins=Margins(left=1.0, top=0.35, hspace=0.2), sharex=True)
+    margins = Margins(left=1.0, right=1.75, top=0.35, hspace=0.2)
+    axs = panels(fig, 2, 1, margins=margins, sharex=True)
     t = np.where(np.isfinite(allocation.t), allocation.t, np.nan)
     axs[0].plot(result.s, t, label="fraction t")
     axs[0].axhline(1.0, ls="--", color="C3", label="full travel")
@@ -319,7 +320,9 @@ def figure_allocation(allocation: Allocation, result: EncounterResult) -> Figure
         )
         drawn.append((name, curve))
     axs[1].set_ylabel("deflection / largest travel [-]")
-    axs[1].legend(ncol=4, fontsize="small", loc="best")  # where it hides the least
+    # Beside the axes: inside, any place met a curve on some track (the aileron's peak or
+    # trough, the elevator's)
+    axs[1].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     axs[1].set_xlabel("distance along track [m]")
     axs[0].set_title(f"Control allocation (CasADi {allocation.solver})")
     return fig
