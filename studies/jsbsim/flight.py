@@ -19,6 +19,7 @@ from aero.coefficients import (
 )
 from aero.errors import FlowConditionError, StudyError, WindFieldError
 from aero.units import FT, INCH, KT, LBF
+from lateral.rigid_body import earth_to_body as _earth_to_body  # one attitude, plain floats
 from studies.jsbsim.aircraft import (
     AIRCRAFT,
     REACTION_FORCES,
@@ -436,24 +437,6 @@ class _WindAhead:
             self.wind, self.grad = self.field.evaluate(points)
         self.points, self.k = points, 1
         return self.wind[0].copy(), self.grad[0].copy()
-
-
-def _earth_to_body(phi: float, theta: float, psi: float) -> np.ndarray:
-    """:func:`studies.encounter.earth_to_body` of one attitude [rad], in plain floats.
-
-    The same products in the same order, so equal bit for bit where ``math.cos`` and
-    ``math.sin`` equal numpy's (checked in the tests); a (3, 3) array.
-    """
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    return np.array(
-        [
-            [ct * cp, ct * sp, -st],
-            [sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct],
-            [cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct],
-        ]
-    )
 
 
 _FT2 = FT**2
