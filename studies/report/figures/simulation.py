@@ -33,6 +33,12 @@ def _lines(ax, study, values):
     ax.grid(True, alpha=0.3)
 
 
+def _legend_beside(ax) -> None:
+    """The term sets' legend beside the top panel: inside, it covered a curve on some runs
+    (the airspeed's dip, the aileron's bump off the axis)."""
+    ax.legend(title="terms", fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+
+
 def figure_path(study) -> Figure:
     """Height above the glide path and distance right of the track against time.
 
@@ -45,10 +51,11 @@ def figure_path(study) -> Figure:
 
     _check(study)
     fig = Figure(figsize=(8.0, 5.5))
-    ax1, ax2 = panels(fig, 2, 1, margins=Margins(left=0.85, top=0.4, hspace=0.2), sharex=True)
+    margins = Margins(left=0.85, right=1.0, top=0.4, hspace=0.2)
+    ax1, ax2 = panels(fig, 2, 1, margins=margins, sharex=True)
     _lines(ax1, study, lambda r: r.path_coordinates[:, 2])
     ax1.set_ylabel("above glide path [m]")
-    ax1.legend(title="terms", fontsize=8)
+    _legend_beside(ax1)
     vertical = max(float(np.abs(r.path_coordinates[:, 2]).max()) for r in study.results)
     cross = max(float(np.abs(r.path_coordinates[:, 1]).max()) for r in study.results)
     if cross <= ROUND_OFF_FRACTION * vertical:
@@ -77,10 +84,11 @@ def figure_air_data(study) -> Figure:
     """Airspeed, bank, sideslip and the F-factor at the c.g. against time."""
     _check(study)
     fig = Figure(figsize=(8.0, 8.0))
-    axes = panels(fig, 4, 1, margins=Margins(left=0.75, top=0.4, hspace=0.2), sharex=True)
+    margins = Margins(left=0.75, right=1.0, top=0.4, hspace=0.2)
+    axes = panels(fig, 4, 1, margins=margins, sharex=True)
     _lines(axes[0], study, lambda r: r.airspeed / KT)
     axes[0].set_ylabel("airspeed [kt]")
-    axes[0].legend(title="terms", fontsize=8)
+    _legend_beside(axes[0])
     _lines(axes[1], study, lambda r: np.degrees(r.state[:, 9]))
     axes[1].set_ylabel("bank [deg]")
     _lines(axes[2], study, lambda r: np.degrees(r.beta))
@@ -99,7 +107,7 @@ def figure_controls(study) -> Figure:
     from studies.simulation.approach import CONTROLS
 
     fig = Figure(figsize=(8.0, 8.0))
-    margins = Margins(left=0.75, top=0.4, hspace=0.2)
+    margins = Margins(left=0.75, right=1.0, top=0.4, hspace=0.2)
     axes = panels(fig, len(CONTROLS), 1, margins=margins, sharex=True)
     for j, (ax, name) in enumerate(zip(axes, CONTROLS, strict=True)):
         _lines(ax, study, lambda r, j=j: r.travel_fraction[:, j])
@@ -108,7 +116,7 @@ def figure_controls(study) -> Figure:
         ax.set_ylim(lo - 0.05, 1.05)
         for y in (lo, 1.0):
             ax.axhline(y, color="k", lw=0.6)
-    axes[0].legend(title="terms", fontsize=8)
+    _legend_beside(axes[0])
     axes[-1].set_xlabel("time [s]")
     lim = study.approach.limits
     fig.suptitle(
