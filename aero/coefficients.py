@@ -293,6 +293,14 @@ class AeroCoefficients:
             FlowConditionError,
             "shear velocity |G_b|_2 (b/2) / V",
         )
+        return self.unchecked_increments(G, V, alpha)
+
+    def unchecked_increments(self, G_b, V, alpha) -> np.ndarray:
+        """:meth:`increments` without its checks (the same operations, so the same bits),
+        for a caller that has made sure its input lies inside their limits, e.g. a
+        simulator's step screened in plain floats. Outside them the result means nothing."""
+        G = np.asarray(G_b, dtype=np.float64)
+        V = np.asarray(V, dtype=np.float64)
         g = G.reshape(G.shape[:-2] + (9,))
         s = np.einsum("...ij,...j->...i", self.shear_at(alpha), g)
         return s * self.reference.row_lengths / (2.0 * V[..., None])

@@ -445,12 +445,20 @@ _FT2 = FT**2
 def _shear_loads(coefficients, G_b, V, alpha, beta, qbar_psf):
     """Body-axis force [lbs] and moment [lbs ft] of the gradient terms (module Notes)."""
     inc = coefficients.increments(G_b, V, alpha)
-    ref = coefficients.reference
-    qs = qbar_psf * ref.S / FT**2
-    lift, drag, side = qs * inc[:3]
+    force, moment = _body_loads(inc.tolist(), coefficients.reference, alpha, beta, qbar_psf)
+    return np.array(force), np.array(moment)
+
+
+def _body_loads(inc, reference, alpha, beta, qbar_psf) -> tuple[list, list]:
+    """Body-axis force [lbs] and moment [lbs ft], as lists of three floats, of the six
+    coefficient increments ``inc`` (C_L, C_D, C_Y, C_l, C_m, C_n) at ``qbar_psf`` [psf]."""
+    c_l, c_d, c_y, *moments = inc
+    qs = qbar_psf * reference.S / _FT2
+    lift, drag, side = qs * c_l, qs * c_d, qs * c_y
     ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
-    force = np.array([-drag * ca * cb + lift * sa, -drag * sb + side, -drag * sa * cb - lift * ca])
-    moment = qs * inc[3:] * ref.row_lengths[3:] / FT
+    force = [-drag * ca * cb + lift * sa, -drag * sb + side, -drag * sa * cb - lift * ca]
+    lengths = reference.row_lengths[3:].tolist()
+    moment = [qs * c * length / FT for c, length in zip(moments, lengths, strict=True)]
     return force, moment
 
 
@@ -467,20 +475,16 @@ class _ShearLoads:
     Where the input is plainly inside the limits of
     :meth:`~aero.coefficients.AeroCoefficients.increments` (finite, ``0 < V``, ``|alpha|``
     below 90 deg and the Frobenius bound ``|G_b|_F (b/2) / V`` below 1, each by
-    :data:`SCREEN_MARGIN`), the loads are computed by the operations of
-    :func:`_shear_loads` (the same einsum; element-wise products, which round alike in
-    numpy and in floats), so they are equal bit for bit. Anywhere else :func:`_shear_loads`
-    itself runs: it returns the same loads or raises its FlowConditionError.
+    :data:`SCREEN_MARGIN`), the increments come from
+    :meth:`~aero.coefficients.AeroCoefficients.unchecked_increments` (the same operations)
+    and the loads from :func:`_body_loads`, as in :func:`_shear_loads`: equal bit for bit.
+    Anywhere else :func:`_shear_loads` itself runs: it returns the same loads or raises its
+    FlowConditionError.
     """
 
     def __init__(self, coefficients: AeroCoefficients):
-        ref = coefficients.reference
         self.coefficients = coefficients
-        self.C, self.D = coefficients.C, coefficients.D
-        self.S = ref.S
-        self.lengths = ref.row_lengths
-        self.moment_lengths = self.lengths[3:].tolist()
-        self.radius = 0.5 * ref.b
+        self.radius = 0.5 * coefficients.reference.b
         # both ends of ALPHA_LIMIT (-90, 90 deg) moved towards zero by the margin
         self.alpha_low, self.alpha_high = (
             math.radians(end) * (1.0 - SCREEN_MARGIN) for end in ALPHA_LIMIT.bounds
@@ -507,17 +511,9 @@ class _ShearLoads:
         if not self.plainly_inside(G_b, V, alpha):
             force, moment = _shear_loads(self.coefficients, G_b, V, alpha, beta, qbar_psf)
             return force.tolist(), moment.tolist()
-        shear = alpha * self.C + self.D  # AeroCoefficients.shear_at
-        s = np.einsum("...ij,...j->...i", shear, G_b.reshape(9))
-        c_l, c_d, c_y, *moments = (s * self.lengths / (2.0 * V)).tolist()
-        qs = qbar_psf * self.S / _FT2
-        lift, drag, side = qs * c_l, qs * c_d, qs * c_y
-        ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
-        force = [-drag * ca * cb + lift * sa, -drag * sb + side, -drag * sa * cb - lift * ca]
-        moment = [
-            qs * c * length / FT for c, length in zip(moments, self.moment_lengths, strict=True)
-        ]
-        return force, moment
+        co = self.coefficients
+        inc = co.unchecked_increments(G_b, V, alpha).tolist()
+        return _body_loads(inc, co.reference, alpha, beta, qbar_psf)
 
 
 def _clip(value: float, low: float = -1.0) -> float:

@@ -84,7 +84,7 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
     ticks = MaxNLocator(nbins=8, symmetric=True).tick_values(-lim, lim)
     cbar.set_ticks(ticks[(ticks >= levels[0]) & (ticks <= levels[-1])])
     if calm >= CALM_WIND:
-        _wind_arrows(ax, S, H, along, up, n_x, n_h)
+        _wind_arrows(ax, S, H, along, up, calm, n_x, n_h)
     ax.plot(result.s, result.height, "k-", lw=2.0, label="flight path")
     ax.set_xlabel("distance along track from the point abeam the centre [m]")
     ax.set_ylabel("height [m]")
@@ -107,8 +107,9 @@ def figure_path(result: EncounterResult, wind_field, *, n_x: int = 121, n_h: int
     return fig
 
 
-def _wind_arrows(ax, S, H, along, up, n_x: int, n_h: int) -> None:
-    """In-plane wind arrows on a coarser grid, with a key of a round speed."""
+def _wind_arrows(ax, S, H, along, up, speed: float, n_x: int, n_h: int) -> None:
+    """In-plane wind arrows on a coarser grid, with a key of a round speed near half the
+    largest, ``speed`` [m/s]."""
     step_x = max(n_x // 24, 1)
     step_h = max(n_h // 12, 1)
     arrows = ax.quiver(
@@ -122,8 +123,6 @@ def _wind_arrows(ax, S, H, along, up, n_x: int, n_h: int) -> None:
         width=0.002,
         color="0.2",
     )
-    speed = float(np.hypot(along, up).max())
-    # The arrows' scale: one arrow of a round speed near half the largest.
     ref = float(MaxNLocator(nbins=2, steps=[1, 2, 5, 10]).tick_values(0.0, speed / 2)[1])
     ax.quiverkey(arrows, 0.04, 0.06, ref, f"wind {ref:g} m/s", labelpos="E", coordinates="axes")
 
