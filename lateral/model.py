@@ -36,6 +36,7 @@ explicit option of :func:`lateral.shear.shear_stiffness`.
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from dataclasses import dataclass, field, fields
@@ -281,7 +282,7 @@ class LateralModel:
     Attributes
     ----------
     A : (5, 5) array, B : (5, 2), C : (5, 5), D : (5, 2)
-    sys : control.StateSpace with named states, inputs and outputs
+    sys : control.StateSpace with named states, inputs and outputs (built on first use)
     state_names, state_units, input_names, input_units, output_names, output_units
     frame : "stability" or "body"
     inertias : (I_xx, I_zz, I_xz) [kg m^2] in ``frame``
@@ -293,7 +294,6 @@ class LateralModel:
     B: np.ndarray
     C: np.ndarray
     D: np.ndarray
-    sys: control.StateSpace
     mass: MassData
     condition: FlightCondition
     geometry: LateralGeometry
@@ -309,6 +309,24 @@ class LateralModel:
     output_names: tuple[str, ...] = OUTPUTS
     output_units: tuple[str, ...] = OUTPUT_UNITS
 
+    @functools.cached_property
+    def sys(self) -> control.StateSpace:
+        """The python-control system ``ss(A, B, C, D)`` with named states, inputs and
+        outputs, built on first use: importing python-control costs about 2 s of CPU
+        (scipy.signal, pyplot), which work on A and B alone does not pay."""
+        import control
+
+        return control.ss(
+            self.A,
+            self.B,
+            self.C,
+            self.D,
+            states=list(self.state_names),
+            inputs=list(self.input_names),
+            outputs=list(self.output_names),
+            name=f"lateral-{self.frame}",
+        )
+
     def poles(self) -> np.ndarray:
         """Eigenvalues of A [1/s] (unsorted, numpy order)."""
         return np.linalg.eigvals(self.A)
@@ -318,6 +336,39 @@ class LateralModel:
         """(5,) column b of the rank-one rolling-moment shear term: ``A_shear = b c^T`` with
         ``c = (0, 0, 0, C_l_phi, C_l_psi)``: ``b = q S b (0, I_zz, I_xz, 0, 0) / Delta``."""
         return shear_column(self.condition, self.geometry, self.inertias)
+
+
+def free_response(A, t, x0) -> np.ndarray:
+    """(len(t), n) states of ``x' = A x`` from ``x(t[0]) = x0`` at equally spaced times
+    ``t`` [s]: ``x_(k+1) = expm(A dt) x_k``, exact for a linear system up to rounding, as
+    python-control's ``initial_response`` computes it (tested against it).
+
+    Raises
+    ------
+    LateralModelError
+        A not square, x0 not of its size, t not finite, increasing and equally spaced.
+    """
+    import scipy.linalg
+
+    A = np.asarray(A, dtype=float)
+    x0 = np.asarray(x0, dtype=float).reshape(-1)
+    t = np.asarray(t, dtype=float).reshape(-1)
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or x0.shape != (A.shape[0],):
+        raise LateralModelError(
+            f"free_response needs a square A and x0 of its size, got A {A.shape}, x0 {x0.shape}"
+        )
+    steps = np.diff(t)
+    # equal steps to rounding: linspace's steps differ by a few ulp of t
+    uneven = steps.size and np.ptp(steps) > 1e-9 * np.ptp(t)
+    if not t.size or not np.all(np.isfinite(t)) or np.any(steps <= 0) or uneven:
+        raise LateralModelError("free_response needs finite, increasing, equally spaced times t")
+    x = np.empty((len(t), len(x0)))
+    x[0] = x0
+    if len(t) > 1:
+        step = scipy.linalg.expm(A * steps[0])
+        for k in range(1, len(t)):
+            x[k] = step @ x[k - 1]
+    return x
 
 
 def shear_column(
@@ -418,23 +469,11 @@ def build_model(
     A, B, C, D, inertias = _matrices(mass, condition, geometry, derivatives, frame, shear)
     for arr in (A, B, C, D):
         arr.setflags(write=False)
-    import control
-    sys = control.ss(
-        A,
-        B,
-        C,
-        D,
-        states=list(STATES),
-        inputs=list(INPUTS),
-        outputs=list(OUTPUTS),
-        name=f"lateral-{frame}",
-    )
     return LateralModel(
         A=A,
         B=B,
         C=C,
         D=D,
-        sys=sys,
         mass=mass,
         condition=condition,
         geometry=geometry,

@@ -29,6 +29,7 @@ eigenvalues only.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -207,8 +208,6 @@ def _track(eigs) -> np.ndarray:
     (:func:`lateral.mode_kernel.match_steps`) and composed; a step whose best and second
     best assignments tie goes to ``linear_sum_assignment`` on the tracked order, as
     before, so the result is the same."""
-    from scipy.optimize import linear_sum_assignment  # here, not at import: a fast --help
-
     from lateral.modes import _kernel_module
 
     n = len(eigs)
@@ -216,6 +215,10 @@ def _track(eigs) -> np.ndarray:
     columns[0] = np.arange(5)
 
     def assign(k):
+        # here, not at import: scipy.optimize costs 0.8 s of CPU, and with numba only a tie
+        # comes here
+        from scipy.optimize import linear_sum_assignment
+
         cost = np.abs(eigs[k - 1][columns[k - 1]][:, None] - eigs[k][None, :])
         columns[k] = linear_sum_assignment(cost)[1]
 
@@ -399,7 +402,8 @@ class RankOneLoop:
     b : (5,), c : (5,) per unit k [1/s]
     den : (6,) coefficients of ``det(sI - A0)``, increasing powers of s
     num : (6,) coefficients of ``num(s)`` with ``det(sI - A0 - k b c^T) = den + k num``
-    sys : control.StateSpace ``ss(A0, b, -c^T, 0)`` (negative feedback closes A0 + k b c^T)
+    sys : control.StateSpace ``ss(A0, b, -c^T, 0)`` (negative feedback closes A0 + k b c^T),
+        built on first use (python-control is not imported for the roots)
     """
 
     A0: np.ndarray
@@ -407,7 +411,12 @@ class RankOneLoop:
     c: np.ndarray
     den: np.ndarray
     num: np.ndarray
-    sys: control.StateSpace
+
+    @functools.cached_property
+    def sys(self) -> control.StateSpace:
+        import control
+
+        return control.ss(self.A0, self.b[:, None], -self.c[None, :], 0.0)
 
     def char_poly(self, k: float) -> np.ndarray:
         """Coefficients (increasing powers) of ``den + k num``."""
@@ -457,20 +466,28 @@ def rank_one_loop(
     c = np.zeros(5)
     c[3:5] = (A_1 - A0)[1, 3:5] / b[1]
     den, num = _loop_polynomials(A0, b, c)
-    import control
-    sys = control.ss(A0, b[:, None], -c[None, :], 0.0)
     for arr in (A0, b, c, den, num):
         arr.setflags(write=False)
-    return RankOneLoop(A0=A0, b=b, c=c, den=den, num=num, sys=sys)
+    return RankOneLoop(A0=A0, b=b, c=c, den=den, num=num)
 
 
 def root_locus(loop: RankOneLoop, gains) -> np.ndarray:
-    """(n, 5) closed-loop roots of ``A0 + k b c^T`` for gains k [1/s], from python-control's
-    ``root_locus_map`` (roots of den + k num)."""
-    gains = np.asarray(gains, dtype=float)
-    import control
-    data = control.root_locus_map(loop.sys, gains)
-    return np.asarray(data.loci)
+    """(n, 5) closed-loop roots of ``A0 + k b c^T`` for gains k [1/s]: the roots of
+    ``den + k num`` (eigenvalues of its companion matrices, all gains at once), each branch
+    followed from one gain to the next as :func:`sweep_gradient` follows its modes. The same
+    roots as python-control's ``root_locus_map`` of ``loop.sys`` (tested), without its
+    2 s import."""
+    gains = np.asarray(gains, dtype=float).reshape(-1)
+    poly = loop.den[None, :] + gains[:, None] * loop.num[None, :]  # increasing powers
+    n = poly.shape[1] - 1  # den is monic of degree 5; num has degree 4 (c^T b = 0)
+    companion = np.zeros((len(gains), n, n))
+    companion[:, 1:, :-1] = np.eye(n - 1)
+    companion[:, :, -1] = -poly[:, :-1] / poly[:, -1:]
+    roots = np.linalg.eigvals(companion)
+    if len(gains) == 0:
+        return roots
+    columns = _track(roots)
+    return np.take_along_axis(roots, columns, axis=1)
 
 
 @dataclass(frozen=True)

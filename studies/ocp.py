@@ -370,13 +370,14 @@ def _columns(body: RigidBody) -> list[int]:
 
 def stabilized_flight(enc: Encounter, *, dt: float = 0.05) -> Trajectory:
     """A warm start: the airplane flown through the field by an LQR glide-path, track and
-    attitude holder designed on the numerical linearisation at trim (python-control),
-    fixed-step RK4 of the numpy equations (the surfaces and thrust unlimited).
+    attitude holder designed on the numerical linearisation at trim
+    (:func:`studies.simulation.fcs.lqr`), fixed-step RK4 of the numpy equations (the
+    surfaces and thrust unlimited).
 
     The regulated error states are the deviations from the trim of everything but the
     along-track position, with the height measured from the glide path.
     """
-    import control
+    from studies.simulation.fcs import lqr
 
     body = enc.body
     cols = _columns(body)
@@ -392,7 +393,7 @@ def stabilized_flight(enc: Encounter, *, dt: float = 0.05) -> Trajectory:
     b_red = (mx @ B)[:, cols]
     q = np.array([1 / 30.0, 1 / 5.0, 1 / 3.0, 1 / 3.0, 1 / 3.0, 1.0, 1.0, 1.0, 0.3, 0.3, 0.3])
     r = np.array([1 / 0.2, 1 / 0.2, 1 / 0.2, 1 / 3e4])
-    K, _, _ = control.lqr(a_red, b_red, np.diag(q**2), np.diag(r**2))
+    K, _, _ = lqr(a_red, b_red, np.diag(q**2), np.diag(r**2))
     n = int(math.ceil(enc.duration / dt - 1e-9))
     times = np.linspace(0.0, enc.duration, n + 1)
     h = times[1] - times[0]

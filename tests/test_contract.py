@@ -24,6 +24,32 @@ def test_import_aero_pulls_no_control_casadi_or_matplotlib():
     assert out.stdout.strip() == ""
 
 
+def test_lateral_work_on_arrays_imports_no_python_control():
+    # python-control (with scipy.signal and pyplot: 2 s of CPU) is imported only where a
+    # control.StateSpace is asked for (issue 13): models, sweeps, root loci, free responses
+    # and the flight-control gain work on arrays
+    code = (
+        "import sys, numpy as np\n"
+        "from lateral.calibrate import default_model\n"
+        "from lateral.model import free_response\n"
+        "from lateral.shear import twin_jet_lifting_line\n"
+        "from lateral.sweep import rank_one_loop, root_locus, sweep_gradient\n"
+        "from aero.coefficients import Reference\n"
+        "from studies.simulation.fcs import lqr\n"
+        "m = default_model()\n"
+        "ref = Reference(S=m.geometry.S, b=m.geometry.b, c=m.geometry.cbar)\n"
+        "co = twin_jet_lifting_line(ref, m.condition.alpha0)\n"
+        "sw = sweep_gradient(m, co, values=[-0.1, 0.0, 0.1])\n"
+        "root_locus(rank_one_loop(m, co), [-0.1, 0.1])\n"
+        "free_response(sw.A[0], np.linspace(0, 10, 11), np.ones(5))\n"
+        "lqr(m.A, m.B, np.eye(5), np.eye(2))\n"
+        "bad = [x for x in ('control', 'scipy.signal', 'matplotlib.pyplot') if x in sys.modules]\n"
+        "print('HEAVY:' + ','.join(bad))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "HEAVY:"
+
+
 def test_cli_without_command_exits_2(capsys):
     assert main([]) == 2
 

@@ -1,6 +1,7 @@
 """The flight-control system: an LQR tracker of the glide path and the localizer.
 
-Designed with python-control on the linearised rigid body at trim
+Designed on the linearised rigid body at trim (:func:`lqr`, the steps of python-control's
+``lqr``)
 (:func:`lateral.linearise.jacobian`, calm air), augmented with the servos, the engine lag,
 the two path deviations and their integrals. Design state ``xi`` (17)::
 
@@ -29,8 +30,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import control
 import numpy as np
+import scipy.linalg
 
 from lateral.linearise import jacobian
 from lateral.rigid_body import RigidBody, earth_to_body
@@ -123,6 +124,21 @@ def design_plant(body: RigidBody, x0, inputs0, surface_index, path, limits):
     return A, B
 
 
+def lqr(A, B, Q, R) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Gain K, Riccati solution X and closed-loop poles of ``u = -K x`` minimising
+    ``int x^T Q x + u^T R u dt`` for ``x' = A x + B u``: the continuous algebraic Riccati
+    equation by scipy (``solve_continuous_are``), ``K = R^-1 B^T X``, the poles of ``A - B K``.
+
+    These are python-control's ``lqr`` steps when slycot is absent (equal to it, tested),
+    without importing python-control (2 s of CPU) for one gain.
+    """
+    A, B, Q, R = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (A, B, Q, R))
+    X = scipy.linalg.solve_continuous_are(A, B, Q, R)
+    K = np.linalg.solve(R, B.T @ X)
+    poles, _ = np.linalg.eig(A - B @ K)
+    return K, X, poles
+
+
 def design_fcs(approach, *, body: RigidBody | None = None) -> FlightControl:
     """The LQR flight-control system of an :class:`~studies.simulation.approach.Approach`,
     designed on ``body`` (default the approach's, term set ``full``: in calm air at trim the
@@ -130,7 +146,7 @@ def design_fcs(approach, *, body: RigidBody | None = None) -> FlightControl:
 
     Notes
     -----
-    ``control.lqr(A, B, Q, R)`` minimises ``int xi^T Q xi + nu^T R nu dt``; the gain is
+    ``lqr(A, B, Q, R)`` minimises ``int xi^T Q xi + nu^T R nu dt``; the gain is
     the same for every term set of a comparison, so differences between runs come from the
     airplane, not the controller.
     """
@@ -139,7 +155,7 @@ def design_fcs(approach, *, body: RigidBody | None = None) -> FlightControl:
     A, B = design_plant(body, x0, u0, approach.surface_index, approach.path, approach.limits)
     Q = np.diag(1.0 / np.square(STATE_SCALES))
     R = np.diag(1.0 / np.square(INPUT_SCALES))
-    K, _, poles = control.lqr(A, B, Q, R)
+    K, _, poles = lqr(A, B, Q, R)
     nu0 = np.concatenate([u0[list(approach.surface_index)], [u0[-1]]])
     return FlightControl(
         K=np.asarray(K),

@@ -14,6 +14,7 @@ from lateral.model import (
     MassData,
     ShearTerms,
     build_model,
+    free_response,
     load_airplane,
     stability_to_body_states,
 )
@@ -95,6 +96,48 @@ def test_body_and_stability_frames_give_the_same_motion(base):
     # eig of two similar matrices: backward error eps |A| ~ 1e-14 on well-separated roots
     # (the closest pair, spiral and heading, is 1.7e-3 apart): 1e-10 absolute
     np.testing.assert_allclose(np.sort_complex(ms.poles()), np.sort_complex(mb.poles()), atol=1e-10)
+
+
+def test_system_is_built_once_from_the_stored_matrices():
+    model = build_model(AIRPLANE.mass, AIRPLANE.condition, AIRPLANE.geometry, AIRPLANE.bases[0])
+    assert model.sys is model.sys  # built on first use, then kept
+    for name in "ABCD":
+        np.testing.assert_array_equal(getattr(model.sys, name), getattr(model, name))
+
+
+def test_free_response_equals_python_control_initial_response():
+    import control
+
+    model = build_model(AIRPLANE.mass, AIRPLANE.condition, AIRPLANE.geometry, AIRPLANE.bases[0])
+    t = np.linspace(0.0, 60.0, 1201)
+    x0 = np.array([0.5, 0.0, 0.01, math.radians(1.0), 0.0])
+    ref = control.initial_response(model.sys, T=t, X0=x0).states.T
+    x = free_response(model.A, t, x0)
+    # both step expm(A dt) (python-control's from a block matrix); 1200 steps of a stable
+    # map accumulate rounding ~1e3 eps of the largest state: 1e-12 of max |x| absolute
+    np.testing.assert_allclose(x, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    # and the exact solution at the end, from the eigen-decomposition (distinct roots)
+    lam, V = np.linalg.eig(model.A)
+    exact = (V @ (np.exp(lam * t[-1]) * np.linalg.solve(V, x0))).real
+    # cond(V) ~ 1e2 times eps on the decomposition: 1e-10 of |x0| absolute
+    np.testing.assert_allclose(x[-1], exact, rtol=0, atol=1e-10 * np.abs(x0).max())
+
+
+@pytest.mark.parametrize(
+    ("A", "t", "x0"),
+    [
+        (np.eye(2), [0.0, 1.0], [1.0, 0.0, 0.0]),
+        (np.ones((2, 3)), [0.0, 1.0], [1.0, 0.0]),
+        (np.eye(2), [0.0, 1.0, 3.0], [1.0, 0.0]),
+        (np.eye(2), [1.0, 0.0], [1.0, 0.0]),
+        (np.eye(2), [0.0, np.nan], [1.0, 0.0]),
+        (np.eye(2), [], [1.0, 0.0]),
+    ],
+    ids=["x0-size", "not-square", "uneven", "decreasing", "nan", "empty"],
+)
+def test_free_response_refuses_bad_input(A, t, x0):
+    with pytest.raises(LateralModelError, match="free_response needs"):
+        free_response(A, t, x0)
 
 
 def test_state_space_is_named_and_units_kept():

@@ -160,6 +160,26 @@ def test_root_locus_branches_equal_batched_eigenvalues():
             np.testing.assert_allclose(np.sort_complex(a), np.sort_complex(b), atol=1e-6)
 
 
+def test_root_locus_equals_python_control_root_locus_map():
+    import control
+
+    gains = sweep_values(-0.3, 0.3, 0.01)
+    for closure in ("none", "2d"):
+        loop = rank_one_loop(MODEL, COEFFS, closure=closure)
+        ours = root_locus(loop, gains)
+        ref = np.asarray(control.root_locus_map(loop.sys, gains).loci)
+        # the same closed-loop roots from two polynomial routes (python-control converts
+        # ss(A0, b, -c, 0) to a transfer function): 1e-12 away from double roots (measured
+        # 1e-14), 1e-6 for the sqrt(eps) spread of a near-double root
+        for a, b in zip(ours, ref, strict=True):
+            np.testing.assert_allclose(np.sort_complex(a), np.sort_complex(b), atol=1e-6)
+        # each branch is followed from gain to gain as smoothly as python-control's own
+        # ordering follows it (a swap of two branches would jump between them); 1 % for
+        # rounding of equal jumps
+        jump = np.max(np.abs(np.diff(ours, axis=0)))
+        assert jump <= 1.01 * np.max(np.abs(np.diff(ref, axis=0))), jump
+
+
 def test_breakaway_and_crossing_agree_with_dense_sweep():
     loop = rank_one_loop(MODEL, COEFFS, closure="2d")
     pts = locus_points(loop)

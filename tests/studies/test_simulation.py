@@ -47,6 +47,25 @@ def open_loop(fcs: FlightControl) -> FlightControl:
     return dataclasses.replace(fcs, K=np.zeros_like(fcs.K))
 
 
+def test_lqr_equals_python_control(fcs):
+    """The design's gain, Riccati solution and poles equal python-control's lqr on the same
+    plant and weights (its scipy path: the same three LAPACK steps, so to rounding)."""
+    from studies.simulation.fcs import INPUT_SCALES, STATE_SCALES, lqr
+
+    Q = np.diag(1.0 / np.square(STATE_SCALES))
+    R = np.diag(1.0 / np.square(INPUT_SCALES))
+    k_ref, x_ref, poles_ref = control.lqr(fcs.A, fcs.B, Q, R)
+    k, x, poles = lqr(fcs.A, fcs.B, Q, R)
+    # measured equal bits (python-control without slycot runs the same scipy steps); 1e-9
+    # relative admits slycot's solver, python-control's first choice when installed, which
+    # agrees only to the Riccati equation's conditioning times eps
+    np.testing.assert_allclose(k, k_ref, rtol=1e-9, atol=1e-12 * np.abs(k_ref).max())
+    np.testing.assert_allclose(x, x_ref, rtol=1e-9, atol=1e-12 * np.abs(x_ref).max())
+    np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(poles_ref), rtol=1e-9)
+    np.testing.assert_array_equal(fcs.K, k)  # the design uses it
+    assert np.all(poles.real < 0)  # the closed loop is stable
+
+
 def test_trim_residual_below_1e9(calm):
     # the trim's own residual and, independently, the full state derivative at x0
     assert calm.trim.residual < 1e-9

@@ -6,13 +6,13 @@ Each function takes result objects and returns a :class:`matplotlib.figure.Figur
 
 from __future__ import annotations
 
-import control
 import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from lateral.model import free_response
 from lateral.modemap import STRUCTURES, ModeMap
 from lateral.sweep import EigenSweep, LocusPoints
 from studies.layout import Margins, panels
@@ -76,9 +76,9 @@ def _dutch_roll_inset(ax, t: np.ndarray, phi_deg: np.ndarray, t_end: float) -> N
 
 
 def plot_spiral_yaw_responses(sweep: EigenSweep, *, t_final: float | None = None) -> Figure:
-    """Fig. 9: bank and heading after a 1 deg bank disturbance (python-control
-    ``initial_response``) at the sweep point with the most oscillatory slow pair and at the
-    largest gradient with aperiodic slow roots; one column each.
+    """Fig. 9: bank and heading after a 1 deg bank disturbance
+    (:func:`lateral.model.free_response`) at the sweep point with the most oscillatory slow
+    pair and at the largest gradient with aperiodic slow roots; one column each.
 
     ``t_final`` [s]: default two periods of the oscillation, or four times the fastest
     slow time constant of the aperiodic motion (capped at 1200 s).
@@ -105,20 +105,19 @@ def plot_spiral_yaw_responses(sweep: EigenSweep, *, t_final: float | None = None
         omega = float(abs(fast.imag))
         n = max(1201, int(np.ceil(tf * omega / (2 * np.pi) * SAMPLES_PER_PERIOD)) + 1)
         t = np.linspace(0.0, tf, n)
-        sys = control.ss(sweep.A[i], np.zeros((5, 1)), np.eye(5), np.zeros((5, 1)))
-        resp = control.initial_response(sys, T=t, X0=x0)
+        x = free_response(sweep.A[i], t, x0)
         roots = ", ".join(f"{z.real:+.4f}{z.imag:+.4f}j" for z in lam)
         axes[0, col].set_title(
             f"{kind}: {sweep.gradient} = {sweep.values[i]:+.3f} 1/s\nslow roots {roots} 1/s",
             fontsize=8,
         )
-        axes[0, col].plot(resp.time, np.degrees(resp.outputs[3]))
+        axes[0, col].plot(t, np.degrees(x[:, 3]))
         # Over a window of minutes the Dutch roll's few periods are squeezed into spikes:
         # where it dies out within a fifth of the window, an inset shows its first seconds.
         settle = DUTCH_ROLL_INSET_TIME_CONSTANTS / max(-fast.real, 1e-9)
         if omega > 0.0 and settle < tf / 5.0:
-            _dutch_roll_inset(axes[0, col], resp.time, np.degrees(resp.outputs[3]), settle)
-        axes[1, col].plot(resp.time, np.degrees(resp.outputs[4]), color="C1")
+            _dutch_roll_inset(axes[0, col], t, np.degrees(x[:, 3]), settle)
+        axes[1, col].plot(t, np.degrees(x[:, 4]), color="C1")
         axes[0, col].set_ylabel("bank phi [deg]")
         axes[1, col].set_ylabel("heading psi [deg]")
         axes[1, col].set_xlabel("time [s]")
