@@ -128,10 +128,10 @@ def test_modemap_json_and_figures(tmp_path, capsys):
     zero_line = np.array(out["boundaries"]["zero_line"])
     assert len(zero_line) > 10
     np.testing.assert_allclose(zero_line[:, 1], 0.0, atol=1e-12)
-    # the figure: 8.6 x 6 in at 110 dpi (legend beside the map), and it shows the colour of
-    # every structure present
+    # the figure: 8.6 x 6 in at 110 dpi (legend beside the map), opaque (written as RGB), and
+    # it shows the colour of every structure present
     img = imread(tmp_path / "mode_map.png")
-    assert img.shape == (660, 946, 4)
+    assert img.shape == (660, 946, 3)
     pixels = img[..., :3].reshape(-1, 3)
     for code in np.unique(structure):
         colour = colormaps["Pastel1"](code / 8.0)[:3]

@@ -113,6 +113,26 @@ def test_equal_figures_give_equal_bytes_and_a_redraw_keeps_the_grown_margins():
     assert a == b == c and how == "fixed"
 
 
+def test_png_has_matplotlibs_pixels_as_rgb_and_keeps_alpha_where_there_is_any():
+    # the figure encoded from its own drawing equals matplotlib's savefig of it, pixel for
+    # pixel (decoded independently), stored as RGB (opaque) with its resolution
+    fig = _plain()
+    png, _ = draw_png(fig)
+    ref = io.BytesIO()
+    fig.savefig(ref, format="png", dpi=DPI)
+    mine, theirs = Image.open(io.BytesIO(png)), Image.open(ref)
+    assert mine.mode == "RGB" and theirs.mode == "RGBA"
+    assert np.all(np.asarray(theirs)[..., 3] == 255)
+    np.testing.assert_array_equal(np.asarray(mine), np.asarray(theirs)[..., :3])
+    # PIL stores dots per metre: 110 dpi comes back as 110.0074 (4331 px/m)
+    assert mine.info["dpi"] == pytest.approx((DPI, DPI), abs=0.01)
+    # a see-through figure keeps its alpha channel
+    glass = _plain()
+    glass.patch.set_alpha(0.0)
+    clear = Image.open(io.BytesIO(draw_png(glass)[0]))
+    assert clear.mode == "RGBA" and np.asarray(clear)[0, 0, 3] == 0
+
+
 def test_bad_margins_and_a_figure_with_a_layout_engine_are_refused():
     with pytest.raises(ValueError, match="margin left must be finite and >= 0"):
         Margins(left=-0.1)
