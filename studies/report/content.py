@@ -7,6 +7,9 @@ report point one way: content <- studies <- page.
 
 from __future__ import annotations
 
+import csv
+import functools
+import io
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,6 +49,19 @@ class Series:
         rows.setflags(write=False)
         object.__setattr__(self, "rows", rows)
         object.__setattr__(self, "columns", tuple(self.columns))
+
+    @functools.cached_property
+    def csv(self) -> str:
+        """The series as CSV text: a header row, then ``repr`` of every float (round-trip
+        exact), rows ended as :mod:`csv` ends them. Kept once made, so that a study's process
+        can format its tables while the others still compute (the text travels with the
+        series)."""
+        buf = io.StringIO(newline="")
+        csv.writer(buf).writerow(self.columns)
+        # numbers need no quoting; tolist converts all floats in one call (the mode map's
+        # 160k rows: 0.35 s instead of 0.5 s)
+        buf.write("".join(",".join(map(repr, row)) + "\r\n" for row in self.rows.tolist()))
+        return buf.getvalue()
 
 
 #: Verdicts of the comparison table.

@@ -12,10 +12,8 @@ from __future__ import annotations
 
 import base64
 import contextlib
-import csv
 import hashlib
 import html
-import io
 import platform
 import time
 from collections import Counter
@@ -42,12 +40,8 @@ DATA_PACKAGES = ("aero", "lateral", "studies")
 
 
 def csv_text(series: Series) -> str:
-    """The series as CSV text (a header row, then ``repr`` of every float: round-trip exact)."""
-    buf = io.StringIO(newline="")
-    writer = csv.writer(buf)
-    writer.writerow(series.columns)
-    writer.writerows([repr(float(v)) for v in row] for row in series.rows)
-    return buf.getvalue()
+    """The series as CSV text (:attr:`studies.report.content.Series.csv`)."""
+    return series.csv
 
 
 def data_file_hashes() -> dict[str, str]:
@@ -307,6 +301,9 @@ def _run_studies(bar, studies, options, shared, outputs, wall, renderer, progres
             if len({f.stem for f in figures}) == len(figures):
                 renderer.submit(figures)  # (a repeated name is reported below)
             bar.update()
+        for output in done.values():
+            for s in output.series:
+                _ = s.csv  # formatted now, while the separate studies still compute
         drawn: dict[str, tuple[bytes, str]] = {}
         for name in elsewhere:
             bar.set_postfix_str(f"{name} (own process)")

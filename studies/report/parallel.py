@@ -145,6 +145,8 @@ def _run_in_child(send, study, options) -> None:
             warnings.simplefilter("always")
             output = study(options, {})
             pngs = {f.stem: draw_png(f.figure) for f in output.figures}
+            for s in output.series:
+                _ = s.csv  # formatted here, beside the other processes; sent with the series
         wall = time.perf_counter() - t0
         bare = tuple(ReportFigure(f.stem, None, f.caption) for f in output.figures)
         said = [(w.category, str(w.message)) for w in caught]

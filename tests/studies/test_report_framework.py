@@ -83,6 +83,23 @@ def test_report_writes_page_figures_csv_and_manifest(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
 
 
+def test_csv_reads_back_every_float_exactly_with_the_csv_module():
+    import csv
+    import io
+
+    values = np.array(
+        [[1.0 / 3.0, -0.0, 5e-324], [np.inf, -np.inf, 1e300], [np.nan, 2.0**53 + 2, -7.5e-17]]
+    )
+    s = Series("t", ("a", "b, with a comma", 'c "quoted"'), values)
+    back = list(csv.reader(io.StringIO(s.csv, newline="")))
+    assert back[0] == ["a", "b, with a comma", 'c "quoted"']  # the header quoted as needed
+    got = np.array([[float(v) for v in row] for row in back[1:]])
+    np.testing.assert_array_equal(got, values)  # bit for bit, NaN where NaN
+    assert np.signbit(got[0, 1])  # -0.0 keeps its sign
+    assert s.csv.endswith("\r\n") and s.csv.count("\r\n") == 4  # csv's own line ends
+    assert s.csv is s.csv  # made once
+
+
 def test_failed_study_leaves_nothing_and_keeps_the_old_report(tmp_path):
     out = tmp_path / "rep"
     build_report(out, options=ReportOptions(), studies=[("s", _study)], progress=False)
