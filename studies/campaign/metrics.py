@@ -76,8 +76,8 @@ class CaseRun:
         """:class:`lateral.airplane.Airplane` of the case's ``lateral_model`` and aircraft.
 
         Built in the process that needs it and kept there by :mod:`lateral.airplane` (once
-        per worker and configuration); it holds python-control systems, which do not
-        pickle, so it is never sent between processes.
+        per worker and configuration); it may hold python-control systems (built on first
+        use) and is large, so it is never sent between processes.
         """
         from lateral.airplane import airplane
 

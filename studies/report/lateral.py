@@ -363,8 +363,8 @@ def _lateral_figures(sweeps: LateralSweeps, mm) -> tuple[ReportFigure, ...]:
             "fig9_responses",
             plot_spiral_yaw_responses(fine),
             "Fig. 9: bank and heading after a 1 deg bank disturbance, at the sweep points with "
-            "the most oscillatory and the fastest aperiodic spiral-yaw motion (python-control "
-            f"initial responses; closure {CLOSURE!r}).",
+            "the most oscillatory and the fastest aperiodic spiral-yaw motion (free responses, "
+            f"the same as python-control's initial_response; closure {CLOSURE!r}).",
         ),
         ReportFigure(
             "fig10_eigenvalues",
@@ -382,7 +382,8 @@ def _lateral_figures(sweeps: LateralSweeps, mm) -> tuple[ReportFigure, ...]:
         ReportFigure(
             "root_locus",
             plot_root_locus(loci, gains, points),
-            "Root locus of the rank-one shear loop over dW/dZ (python-control root_locus_map), "
+            "Root locus of the rank-one shear loop over dW/dZ (the roots python-control's "
+            "root_locus_map gives), "
             "with the exact breakaway points and imaginary-axis crossings.",
         ),
         ReportFigure(

@@ -327,19 +327,22 @@ def _run_studies(bar, studies, options, shared, outputs, wall, renderer, progres
 def _start_separate(children: StudyChildren, studies, options, bar) -> set[str]:
     """Start the separate studies' children (their ``before_fork`` first, here); their names."""
     if not children.active:
+        _load_numba_first(studies)
         return set()
     separate = [(name, study) for name, study in studies if is_separate(study)]
 
     def stage(study) -> int:
-        # those that need nothing computed first start first (the second core is busy
-        # sooner), those that inherit the preparations last
-        return 2 if study.inherits_preparation else int(study.before_fork is not None)
+        # those that need nothing computed first start first: the second core is busy sooner
+        return int(study.before_fork is not None)
 
     for name, study in sorted(separate, key=lambda s: stage(s[1])):
+        if stage(study) > 0:
+            _load_numba_first(studies)  # after the children that need nothing: they start sooner
         if study.before_fork is not None:
             bar.set_postfix_str(f"{name} (preparing)")
             study.before_fork(options)
         children.start(name, study, options)
+    _load_numba_first(studies)
     return {name for name, _ in separate}
 
 
@@ -382,7 +385,6 @@ def build_report(
     outputs: list[StudyOutput] = []
     wall: dict[str, float] = {}
     started = time.perf_counter()
-    _load_numba_first(studies)
     # each study's figures are drawn in a child process while the next studies compute
     renderer = BackgroundRenderer()
     bar = tqdm(total=len(studies), desc="windshear report", unit="study", disable=not progress)

@@ -41,25 +41,20 @@ class Separate:
     before_fork : callable or None
         ``before_fork(options)``, run in the report's process before the child starts: what
         the study and the report's other studies both need is computed there once, and the
-        child inherits it.
-    inherits_preparation : bool
-        Start the child only after every separate study's ``before_fork`` has run, so that
-        it inherits what they loaded (the lateral study: python-control, which the
-        simulation's preparation loads, about 1.8 s of CPU, is then not loaded twice). The
-        others start first, the second core being busy sooner.
+        child inherits it. Children without one start first (the second core is busy
+        sooner), the others in the order of the report's studies.
     """
 
     study: Callable
     before_fork: Callable | None = None
-    inherits_preparation: bool = False
 
     def __call__(self, options, shared) -> StudyOutput:
         return self.study(options, shared)
 
 
-def separate(study, before_fork=None, *, inherits_preparation: bool = False) -> Separate:
+def separate(study, before_fork=None) -> Separate:
     """Mark ``study`` as sharing nothing with the others (see :class:`Separate`)."""
-    return Separate(study, before_fork, inherits_preparation)
+    return Separate(study, before_fork)
 
 
 def is_separate(study) -> bool:

@@ -27,7 +27,7 @@ STUDIES = (
     ("lifting_line", study_lifting_line),
     ("encounter", study_encounter),
     ("encounter_fin", study_encounter_fin),
-    ("lateral", separate(study_lateral, prepare_lateral, inherits_preparation=True)),
+    ("lateral", separate(study_lateral, prepare_lateral)),
     ("dynamics", study_dynamics),
     ("simulation", separate(study_simulation, before_fork=prepare_simulation)),
     ("campaign", separate(study_campaign)),

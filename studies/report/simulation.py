@@ -239,7 +239,7 @@ def study_simulation(options, shared: dict) -> StudyOutput:
         title="Flying the encounter (six degrees of freedom, autopilot)",
         text=(
             "The consistent airplane (twin-jet-landing on its lattice) trimmed on the paper's "
-            "approach and flown through the wind field by a python-control LQR autopilot "
+            "approach and flown through the wind field by an LQR autopilot "
             "(glide path and localizer), with the shear aerodynamic increments of each term "
             "set at the c.g. at every step; the wind's rate along the path is in every run. "
             "Rows of the table: offset [m], term set (0 none, 1 paper, 2 aero), then the peak "

@@ -2,7 +2,7 @@
 
 The engine of ``windshear simulate``: :func:`setup_approach` (the airplane trimmed on the
 glide path, the wind, the limits), :func:`design_fcs` (an LQR glide-path and localizer
-tracker designed with python-control on the linearised model), :func:`simulate`
+tracker designed on the linearised model, :func:`studies.simulation.fcs.lqr`), :func:`simulate`
 (fixed-step RK4 of the closed loop, the wind and its gradient at the c.g. at every stage)
 -> :class:`SimulationResult` (time histories) -> :meth:`SimulationResult.summary`
 (:class:`RunSummary`, the peak figures).
@@ -18,7 +18,7 @@ Example
 import importlib
 
 #: Public names and the submodule that defines each: imported on first use (PEP 562), so
-#: that a light submodule (``stepping``) does not pull in python-control and the engine.
+#: that a light submodule (``stepping``) does not pull in the engine.
 _WHERE = {
     **dict.fromkeys(
         (

@@ -128,7 +128,8 @@ class SimulationStudy:
                 "residual": tr.residual,
             },
             "fcs": {
-                "design": "LQR (python-control) on the linearised rigid body at trim with "
+                "design": "LQR (scipy's Riccati solver, as python-control's lqr) on the "
+                "linearised rigid body at trim with "
                 "servos, engine lag, path deviations and their integrals",
                 "slowest_pole_per_s": float(max(p.real for p in self.fcs.closed_loop_poles)),
                 "fastest_pole_per_s": float(min(p.real for p in self.fcs.closed_loop_poles)),

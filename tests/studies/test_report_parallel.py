@@ -146,19 +146,17 @@ def _reports_mark(options, shared):
 
 
 @needs_fork
-@pytest.mark.parametrize(("inherits", "seen"), [(True, "prepared"), (False, "not prepared")])
-def test_a_study_that_inherits_the_preparation_forks_after_it(tmp_path, inherits, seen):
-    # the lateral study is forked after the simulation's preparation so that it inherits
-    # python-control (loaded there) instead of loading it again; a child sees what the
-    # report's process had done before the fork, so the mark tells the order
+def test_children_without_a_preparation_start_before_any_preparation(tmp_path):
+    # a child sees what the report's process had done before its fork, so the mark tells
+    # the order: the study without a before_fork starts first although it is listed last
     _PREPARED["mark"] = "not prepared"
     studies = [
-        ("m", separate(_reports_mark, inherits_preparation=inherits)),
         ("p", separate(_other, before_fork=_prepare)),
+        ("m", separate(_reports_mark)),
     ]
     build_report(tmp_path / "r", studies=studies, progress=False)
     page = (tmp_path / "r" / "index.html").read_text()
-    assert f"<p>{seen}</p>" in page
+    assert "<p>not prepared</p>" in page
 
 
 def _freeze_count(options, shared):
