@@ -192,8 +192,10 @@ def misfits(fig) -> set[str]:
     small) and ``"labels"`` (two labels of the figure overlap: a design fault that no
     margin mends); empty if everything fitted. Reads the pixels of the figure's Agg canvas
     and the extents of its titles and axis labels after a draw."""
-    img = np.asarray(fig.canvas.buffer_rgba())
-    blank = np.all(img == _background(fig), axis=-1)
+    img = np.ascontiguousarray(fig.canvas.buffer_rgba())
+    # a pixel's four bytes as one word: one comparison per pixel instead of four and a
+    # reduction (a tenth of the time)
+    blank = img.view(np.uint32)[..., 0] == _background(fig).view(np.uint32)[0]
     renderer = fig.canvas.get_renderer()
     panels = [_Panel.of(ax, renderer, blank.shape) for ax in _grid_axes(fig)]
     bad = _edges(blank) | _texts_outside(panels, blank.shape)
