@@ -99,13 +99,22 @@ def panels(fig, nrows: int = 1, ncols: int = 1, *, margins: Margins | None = Non
     ``fig`` must have no layout engine (``Figure(figsize=...)``). Returns what
     ``Figure.subplots`` returns. Draw it with :func:`draw_fixed` (the report's
     ``png_bytes`` does).
+
+    The panels' titles sit at the top of their frame (``axes.titley`` 1.0, plus the title
+    pad): matplotlib's automatic title height measures every x tick label of a panel whose
+    ticks are not at the bottom only (a shared axis with its labels hidden), about 0.6 s of
+    CPU for the report's figures, to move a title only above tick labels on top, which no
+    figure here has (give such a title its own ``y``).
     """
+    import matplotlib
+
     if fig.get_layout_engine() is not None:
         raise ValueError("panels() lays out a figure without a layout engine")
     grid = _Grid(Margins() if margins is None else margins, int(nrows), int(ncols))
     _adjust(fig, grid)
     _FIXED[fig] = grid
-    return fig.subplots(nrows, ncols, **kw)
+    with matplotlib.rc_context({"axes.titley": 1.0}):
+        return fig.subplots(nrows, ncols, **kw)
 
 
 def is_fixed(fig) -> bool:
