@@ -91,18 +91,7 @@ class StudyChildren:
         itself, anything else with the child's traceback.
         """
         receive, proc = self._jobs.pop(name)
-        try:
-            status, payload = receive.recv()
-        except EOFError:
-            status, payload = "error", RuntimeError(f"the {name} study's process ended early")
-        finally:
-            receive.close()
-            proc.join()
-        if status == "interrupted":
-            raise KeyboardInterrupt
-        if status == "error":
-            raise payload
-        output, pngs, caught, wall = payload
+        output, pngs, caught, wall = _received(receive, proc, f"the {name} study's process")
         for category, message in caught:
             warnings.warn(message, category, stacklevel=2)
         return output, pngs, wall
@@ -115,6 +104,90 @@ class StudyChildren:
             proc.join()
             receive.close()
         self._jobs.clear()
+
+
+class Background:
+    """``fn(*args)`` computed in a forked child while the caller goes on: a part of a study
+    that needs nothing the rest of it computes (the simulation's JSBSim flights and its
+    optimal control beside its own flights), so that the study's process is not the last
+    one left running on a machine with cores to spare.
+
+    The child inherits everything (nothing is pickled but the result, which must pickle);
+    its warnings are issued again by :meth:`result`, its error raised there (as
+    :meth:`StudyChildren.result`). Where ``fork`` is not available, or with ``enabled``
+    False (a part too small to be worth a process), the call is made by :meth:`result`. Use
+    it as a context manager: a child still running when the block is left (an error,
+    Ctrl-C) is stopped.
+    """
+
+    def __init__(self, fn, *args, enabled: bool = True):
+        self._call = (fn, args)
+        self._job = None
+        ctx = start_method() if enabled else None
+        if ctx is not None:
+            receive, send = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_compute_in_child, args=(send, fn, args))
+            start_forked(proc)
+            send.close()
+            self._job = (receive, proc)
+
+    def result(self):
+        """The value of ``fn(*args)`` (waits for the child; computes it here without one)."""
+        if self._job is None:
+            fn, args = self._call
+            return fn(*args)
+        receive, proc = self._job
+        self._job = None
+        value, caught = _received(receive, proc, f"{self._call[0].__name__}'s process")
+        for category, message in caught:
+            warnings.warn(message, category, stacklevel=2)
+        return value
+
+    def close(self) -> None:
+        """Stop the child if it still runs."""
+        if self._job is not None:
+            receive, proc = self._job
+            self._job = None
+            if proc.is_alive():
+                proc.terminate()
+            proc.join()
+            receive.close()
+
+    def __enter__(self) -> Background:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _received(receive, proc, what: str):
+    """The payload a child sent (:func:`_compute_in_child`), its error raised here."""
+    try:
+        status, payload = receive.recv()
+    except EOFError:
+        status, payload = "error", RuntimeError(f"{what} ended early")
+    finally:
+        receive.close()
+        proc.join()
+    if status == "interrupted":
+        raise KeyboardInterrupt
+    if status == "error":
+        raise payload
+    return payload
+
+
+def _compute_in_child(send, fn, args) -> None:
+    try:
+        with _threads_of_this_process(), warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")  # recorded; the caller's filters apply later
+            value = fn(*args)
+        result = ("ok", (value, [(w.category, str(w.message)) for w in caught]))
+    except KeyboardInterrupt:
+        result = ("interrupted", None)
+    except Exception as exc:  # sent to the caller, which raises it
+        result = ("error", _sendable(exc))
+    send.send(result)
+    send.close()
 
 
 def _threads_of_this_process():

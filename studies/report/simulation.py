@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from studies.report.content import Comparison, ReportFigure, Series, StudyOutput
+from studies.report.parallel import Background
 
 #: Tracks flown: the paper's (through the axis) and one off it, where lateral gradients act.
 OFFSETS_M = (0.0, 300.0)
@@ -36,22 +37,14 @@ def _fmt(run: dict) -> str:
     )
 
 
-def _jsbsim_row(preset: str, offset: float, own_rows: list) -> Comparison:
-    """JSBSim's 737 with its own autopilot on the same off-axis track, without and with the
-    gradient loads, beside this project's runs (the optional jsbsim extra)."""
-    item = f"Simulation ({preset}, {offset:.0f} m off the axis): JSBSim's 737 beside ours"
+def _jsbsim_flights(preset: str, offset: float) -> list[tuple[float, float]] | None:
+    """JSBSim's 737 with its own autopilot on the off-axis track, without and with the
+    gradient loads: (peak bank [deg], peak aileron fraction) of each, or None without the
+    optional jsbsim extra."""
     try:
         import jsbsim  # noqa: F401
     except ImportError:
-        return Comparison(
-            item,
-            "(beyond the paper)",
-            "JSBSim not installed: pip install 'windshear[jsbsim]'",
-            math.nan,
-            "n/a",
-            "qualitative",
-            "optional",
-        )
+        return None
     from aero.wind import get_preset
     from lateral.airplane import consistent_airplane
     from studies.encounter import GlidePath
@@ -66,6 +59,23 @@ def _jsbsim_row(preset: str, offset: float, own_rows: list) -> Comparison:
         )
         frac = dict(zip(CONTROL_NAMES, np.abs(run.controls).max(axis=0), strict=True))
         out.append((np.degrees(np.abs(run.phi).max()), frac["aileron"]))
+    return out
+
+
+def _jsbsim_row(preset: str, offset: float, own_rows: list, out) -> Comparison:
+    """JSBSim's flights (:func:`_jsbsim_flights`, None if not installed) beside this
+    project's runs on the same off-axis track (the optional jsbsim extra)."""
+    item = f"Simulation ({preset}, {offset:.0f} m off the axis): JSBSim's 737 beside ours"
+    if out is None:
+        return Comparison(
+            item,
+            "(beyond the paper)",
+            "JSBSim not installed: pip install 'windshear[jsbsim]'",
+            math.nan,
+            "n/a",
+            "qualitative",
+            "optional",
+        )
     ours = [r for r in own_rows if r[0] == offset]
     bank_i, ail_i = 2, 2 + len(FIGURES)
     return Comparison(
@@ -165,13 +175,12 @@ def prepare_simulation(options) -> None:
     consistent_airplane()
 
 
-def study_simulation(options, shared: dict) -> StudyOutput:
-    """The closed-loop encounter for each term set on two tracks (see module docstring)."""
+def _fly(options, dt: float, comps: list, rows: list, figures: list) -> None:
+    """This project's closed-loop flights on each track: a comparison row per track, the
+    rows of the peaks table and the two figures of each track."""
     from studies.report.figures.simulation import figure_controls, figure_path
     from studies.simulation.study import TERMS_NOTE, run_simulation
 
-    comps, rows, figures = [], [], []
-    dt = 0.02 if options.fast else 0.01
     for offset in OFFSETS_M:
         flown = AXIS_TERMS if offset == 0.0 else TERMS
         # The page states a saturation in the row (below) instead of a terminal warning.
@@ -233,8 +242,21 @@ def study_simulation(options, shared: dict) -> StudyOutput:
                 f"fraction of its travel for each term set{same}.",
             )
         )
-    comps.append(_jsbsim_row(options.preset, OFFSETS_M[-1], rows))
-    comps.append(_ocp_row(options))
+
+
+def study_simulation(options, shared: dict) -> StudyOutput:
+    """The closed-loop encounter for each term set on two tracks (see module docstring)."""
+    comps, rows, figures = [], [], []
+    dt = 0.02 if options.fast else 0.01
+    # JSBSim's flights and the optimal control need nothing of this project's flights: they
+    # run in processes of their own meanwhile (where the machine can fork)
+    with (
+        Background(_jsbsim_flights, options.preset, OFFSETS_M[-1]) as jsbsim_flights,
+        Background(_ocp_row, options, enabled=not options.fast) as ocp_row,
+    ):
+        _fly(options, dt, comps, rows, figures)
+        comps.append(_jsbsim_row(options.preset, OFFSETS_M[-1], rows, jsbsim_flights.result()))
+        comps.append(ocp_row.result())
     return StudyOutput(
         title="Flying the encounter (six degrees of freedom, autopilot)",
         text=(

@@ -32,6 +32,8 @@ def test_jsbsim_row_names_the_missing_extra(monkeypatch):
     from studies.report import simulation
 
     monkeypatch.setitem(sys.modules, "jsbsim", None)  # import jsbsim -> ImportError
-    row = simulation._jsbsim_row("vicroy", 300.0, [])
+    flights = simulation._jsbsim_flights("vicroy", 300.0)
+    assert flights is None  # nothing flown
+    row = simulation._jsbsim_row("vicroy", 300.0, [], flights)
     assert "JSBSim not installed" in row.ours and "windshear[jsbsim]" in row.ours
     assert row.verdict == "qualitative"

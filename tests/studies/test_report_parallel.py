@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 from aero.errors import StudyError
 from aero.validity import FlowConditionWarning
 from studies.report import ReportFigure, ReportOptions, Series, StudyOutput, build_report
-from studies.report.parallel import StudyChildren, separate
+from studies.report.parallel import Background, StudyChildren, separate
 
 needs_fork = pytest.mark.skipif(not StudyChildren().active, reason="no fork start method here")
 
@@ -191,3 +191,45 @@ def test_the_lateral_preparation_factorises_the_lattice_the_coefficients_study_r
     info = _linearise_cached.cache_info()
     _linearise_cached.cache_clear()
     assert (info.misses, info.hits) == (1, 1)
+
+
+def _pid_and_square(x):
+    warnings.warn("computed elsewhere", FlowConditionWarning, stacklevel=1)
+    return os.getpid(), x * x
+
+
+def _refuse(x):
+    raise StudyError(f"no part for {x}")
+
+
+def _sleep_then_mark(path):
+    import time
+
+    time.sleep(30)
+    path.write_text("finished")
+
+
+@needs_fork
+def test_a_background_part_runs_in_its_own_process_and_brings_back_value_and_warnings():
+    with Background(_pid_and_square, 7) as part:
+        with pytest.warns(FlowConditionWarning, match="computed elsewhere"):
+            pid, value = part.result()
+    assert value == 49 and pid != os.getpid()
+    with Background(_pid_and_square, 3, enabled=False) as here:
+        with pytest.warns(FlowConditionWarning):
+            assert here.result() == (os.getpid(), 9)  # made here, when asked for
+
+
+@needs_fork
+def test_a_background_part_raises_its_input_error_here():
+    with Background(_refuse, "x") as part, pytest.raises(StudyError, match="no part for x"):
+        part.result()
+
+
+@needs_fork
+def test_leaving_the_block_stops_a_background_part_still_running(tmp_path):
+    mark = tmp_path / "mark"
+    with pytest.raises(KeyError), Background(_sleep_then_mark, mark) as part:
+        proc = part._job[1]
+        raise KeyError("the study failed meanwhile")
+    assert not proc.is_alive() and not mark.exists()
