@@ -11,6 +11,7 @@ import numpy as np
 from aero.coefficients import ROWS
 from studies.report.common import coefficients_for
 from studies.report.content import Comparison, ReportFigure, ReportOptions, Series, StudyOutput
+from studies.report.parallel import Background
 
 if TYPE_CHECKING:
     from lateral.sweep import EigenSweep
@@ -406,17 +407,29 @@ def prepare_lateral(options: ReportOptions) -> None:
     coefficients_for("twin-jet", options, {}, alpha=load_airplane().condition.alpha0)
 
 
+def _mode_map_part(options, model, coeffs):
+    """The mode map and its table (CSV text made): the lateral study's part that needs
+    nothing of its sweeps."""
+    mm = _mode_map(options, model, coeffs)
+    table = _mode_map_series(mm)
+    _ = table.csv  # formatted where the map is made
+    return mm, table
+
+
 def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
     """Baseline, sweeps over dW/dZ (Figs. 9-10), root locus, mode map and levels."""
     cal, model, coeffs = _lateral_model(options, shared)
     base = np.sort_complex(cal.base_eigenvalues)
-    sweeps = _run_sweeps(options, model, coeffs)
-    comps = _baseline_comparisons(cal)
-    comps.append(_fig10_comparison(sweeps))
-    comps += _damping_comparisons(sweeps.fine, model)
-    comps += _sensitivity_comparisons(sweeps, model)
-    comps += _beyond_paper_comparisons(sweeps, model)
-    mm = _mode_map(options, model, coeffs)
+    # the full-resolution map (160,801 systems, about half the study) is made in a process
+    # of its own while the sweeps run
+    with Background(_mode_map_part, options, model, coeffs, enabled=not options.fast) as part:
+        sweeps = _run_sweeps(options, model, coeffs)
+        comps = _baseline_comparisons(cal)
+        comps.append(_fig10_comparison(sweeps))
+        comps += _damping_comparisons(sweeps.fine, model)
+        comps += _sensitivity_comparisons(sweeps, model)
+        comps += _beyond_paper_comparisons(sweeps, model)
+        mm, mode_map_table = part.result()
     figures = _lateral_figures(sweeps, mm)
     step_fine, nx = sweeps.step_fine, len(mm.x)
     return StudyOutput(
@@ -443,7 +456,7 @@ def study_lateral(options: ReportOptions, shared: dict) -> StudyOutput:
             _sweep_series("sweep_full_terms", sweeps.full),
             _sweep_series("sweep_level_attitude", sweeps.level),
             _sweep_series("sweep_lift_matched", sweeps.lifted),
-            _mode_map_series(mm),
+            mode_map_table,
         ),
         comparisons=tuple(comps),
         inputs={"closure": CLOSURE, "fine_step_per_s": step_fine, "map_points": nx},
