@@ -10,8 +10,10 @@ process meanwhile runs the other studies: on a machine with two cores the report
 time is then about that of its longest chain, not the sum. A child computes what the
 report's process would (forked, it has the same code and inputs; BLAS on one thread in
 both): the lateral study's and the simulation's tables are the same bits either way (a
-test compares them); the campaign's last digit (1e-16) depends on what the process
-computed before it, so it is now that of the campaign run alone.
+test compares them), the dynamics' to rounding of their long sums (1e-13 of their largest
+value in a test process; the report's CSV bytes are the same with it in a child or not);
+the campaign's last digit (1e-16) depends on what the process computed before it, so it
+is now that of the campaign run alone.
 
 Where ``fork`` is not available (Windows, macOS' default) every study runs in the report's
 own process, in order, as before.

@@ -28,7 +28,7 @@ STUDIES = (
     ("encounter", study_encounter),
     ("encounter_fin", study_encounter_fin),
     ("lateral", separate(study_lateral, prepare_lateral)),
-    ("dynamics", study_dynamics),
+    ("dynamics", separate(study_dynamics, before_fork=prepare_simulation)),
     ("simulation", separate(study_simulation, before_fork=prepare_simulation)),
     ("campaign", separate(study_campaign)),
 )

@@ -168,7 +168,7 @@ def _ocp_row(options) -> Comparison:
 
 def prepare_simulation(options) -> None:
     """What the simulation shares with the dynamics study, computed once in the report's
-    process before the simulation's own starts: the consistent airplane (its lattice trim,
+    process before their processes start: the consistent airplane (its lattice trim,
     coefficients and calibration)."""
     from lateral.airplane import consistent_airplane
 

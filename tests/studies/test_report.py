@@ -256,10 +256,11 @@ def test_same_inputs_give_the_same_numbers(report):
 
 
 def test_studies_run_in_their_own_process_give_the_numbers_of_this_one(report):
-    """The lateral study and the simulation ran in processes of their own in the fixture
-    (studies.report.parallel); here, in this process, they give the same tables bit for
-    bit. (The campaign, also run apart, agrees to 1e-15 of its values: its last digit
-    depends on what this process computed before it, as a run of it alone shows.)"""
+    """The lateral study, the dynamics and the simulation ran in processes of their own in
+    the fixture (studies.report.parallel); here, in this process, they give the same tables
+    (bit for bit but the dynamics', see below). (The campaign, also run apart, agrees to
+    1e-15 of its values: its last digit depends on what this process computed before it, as
+    a run of it alone shows.)"""
     from threadpoolctl import threadpool_limits
 
     from studies.report.parallel import StudyChildren
@@ -270,7 +271,7 @@ def test_studies_run_in_their_own_process_give_the_numbers_of_this_one(report):
     _, result, _ = report
     by_title = {s.title: s for s in result.studies}
     for name, study in STUDIES:
-        if name not in ("lateral", "simulation"):
+        if name not in ("lateral", "dynamics", "simulation"):
             continue
         with threadpool_limits(limits=1, user_api="blas"):  # as the report runs them
             again = study(ReportOptions(fast=True), {})
@@ -278,7 +279,14 @@ def test_studies_run_in_their_own_process_give_the_numbers_of_this_one(report):
         values = [[c.value for c in s.comparisons] for s in (again, first)]
         np.testing.assert_array_equal(*values)  # (NaN where a row has no number)
         for a, b in zip(again.series, first.series, strict=True):
-            np.testing.assert_array_equal(a.rows, b.rows)
+            if name != "dynamics":
+                np.testing.assert_array_equal(a.rows, b.rows)
+                continue
+            # the path-mode tables' long sums round with the memory layout of the process
+            # that makes them (in the report's own run, child and parent give the same
+            # CSV bytes): measured 8.4e-15 absolute, 1e-13 of the table's largest value here
+            scale = np.nanmax(np.abs(b.rows))
+            np.testing.assert_allclose(a.rows, b.rows, rtol=0, atol=1e-13 * scale)
 
 
 def test_the_reports_own_text_cites_only_files_of_the_installed_package(report):
