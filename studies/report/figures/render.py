@@ -77,15 +77,21 @@ def start_method():
     return multiprocessing.get_context("fork")
 
 
+#: Figures one drawing child draws at most: a study's nine figures in one child were the
+#: last work left running at the end of the report, one core idle beside it.
+FIGURES_PER_CHILD = 3
+
+
 class BackgroundRenderer:
     """Draws the figures of one study after another to PNG in child processes while the
     next studies compute (the report's figures take about as long to draw as its studies
     to run, and the machine has more than one core).
 
-    Each :meth:`submit` forks a child that inherits the figures as they are (nothing is
-    pickled, so the child draws exactly what the parent would: the same bytes) and sends
-    back their PNG bytes; :meth:`collect` gathers them. Where ``fork`` is not available
-    (Windows, macOS' default) nothing is drawn here and the caller draws in its own process.
+    Each :meth:`submit` forks a child per :data:`FIGURES_PER_CHILD` figures that inherits
+    them as they are (nothing is pickled, so the child draws exactly what the parent would:
+    the same bytes) and sends back their PNG bytes; :meth:`collect` gathers them. Where
+    ``fork`` is not available (Windows, macOS' default) nothing is drawn here and the caller
+    draws in its own process.
     """
 
     def __init__(self, *, enabled: bool = True):
@@ -101,15 +107,18 @@ class BackgroundRenderer:
         """Start drawing ``figures`` (objects with ``.stem`` and ``.figure``) in a child."""
         if self._ctx is None or not figures:
             return
-        receive, send = self._ctx.Pipe(duplex=False)
-        proc = self._ctx.Process(target=_draw_in_child, args=(send, tuple(figures)))
-        start_forked(proc)
-        send.close()
-        self._jobs.append((receive, proc))
+        figures = tuple(figures)
+        for i in range(0, len(figures), FIGURES_PER_CHILD):
+            receive, send = self._ctx.Pipe(duplex=False)
+            part = figures[i : i + FIGURES_PER_CHILD]
+            proc = self._ctx.Process(target=_draw_in_child, args=(send, part))
+            start_forked(proc)
+            send.close()
+            self._jobs.append((receive, proc))
 
     def collect(self, done=None) -> dict[str, tuple[bytes, str]]:
         """(PNG bytes, layout) by stem of every submitted figure (:func:`draw_png`;
-        ``done(k)`` after each study's k)."""
+        ``done(k)`` after each child's k)."""
         out: dict[str, tuple[bytes, str]] = {}
         try:
             for receive, _ in self._jobs:
