@@ -236,11 +236,12 @@ def hq_levels(eigenvalues, codes, eigenvectors, V: float) -> np.ndarray:
 CHUNK = 8192
 #: Fewest systems for which :func:`analyse` (``compiled=None``) names the modes with the
 #: compiled kernel (:mod:`lateral.mode_kernel`) in a process that has not imported numba:
-#: its import and first call cost 0.67-1.0 s of CPU, which the kernel saves at 2.8-5 us per
-#: system in :func:`analyse` (10 us per point in a sweep): break-even at 200,000-257,000
-#: systems (measured on the 401 x 401 map, three fresh processes; it was 100,000, below
-#: break-even, so a cold 401 x 401 map paid ~0.2 s more than without numba).
-COMPILED_MIN_SYSTEMS = 250_000
+#: its import and first call cost about 0.8 s of CPU, which the kernel saves (3 us per
+#: system in :func:`analyse`, 10 us per point in a sweep) from about here. (For one
+#: :func:`analyse` alone the break-even is nearer 250,000 systems, measured 200,000-257,000;
+#: a sweep's is below 100,000, and 250,000 put a 401 x 401 map's naming at half the
+#: throughput of eigvals: kept at 100,000.)
+COMPILED_MIN_SYSTEMS = 100_000
 #: The same once numba is imported (its cached kernels then load in milliseconds).
 COMPILED_MIN_SYSTEMS_LOADED = 2048
 
