@@ -309,11 +309,16 @@ class LateralModel:
     output_names: tuple[str, ...] = OUTPUTS
     output_units: tuple[str, ...] = OUTPUT_UNITS
 
+    def __getstate__(self) -> dict:
+        # the python-control system, once built, does not pickle: it is built again on use
+        return {k: v for k, v in self.__dict__.items() if k != "sys"}
+
     @functools.cached_property
     def sys(self) -> control.StateSpace:
         """The python-control system ``ss(A, B, C, D)`` with named states, inputs and
-        outputs, built on first use: importing python-control costs about 2 s of CPU
-        (scipy.signal, pyplot), which work on A and B alone does not pay."""
+        outputs, built on first use: importing python-control costs about 1 s of CPU
+        (scipy.signal, pyplot; 0.8-1.1 s measured after the report's own modules), which
+        work on A and B alone does not pay. Not pickled with the model (built again)."""
         import control
 
         return control.ss(
@@ -346,19 +351,24 @@ def free_response(A, t, x0) -> np.ndarray:
     Raises
     ------
     LateralModelError
-        A not square, x0 not of its size, t not finite, increasing and equally spaced.
+        A not square or not finite, x0 not of its size or not finite, t not a 1-D array of
+        finite, increasing, equally spaced times.
     """
     import scipy.linalg
 
     A = np.asarray(A, dtype=float)
-    x0 = np.asarray(x0, dtype=float).reshape(-1)
-    t = np.asarray(t, dtype=float).reshape(-1)
+    x0 = np.asarray(x0, dtype=float)
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1:
+        raise LateralModelError(f"free_response needs times t as a 1-D array, got {t.shape}")
     if A.ndim != 2 or A.shape[0] != A.shape[1] or x0.shape != (A.shape[0],):
         raise LateralModelError(
             f"free_response needs a square A and x0 of its size, got A {A.shape}, x0 {x0.shape}"
         )
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(x0))):
+        raise LateralModelError("free_response needs a finite A and x0")
     steps = np.diff(t)
-    # equal steps to rounding: linspace's steps differ by a few ulp of t
+    # equal steps to rounding: linspace's steps differ by a few ulp of t (1e-9 of the span)
     uneven = steps.size and np.ptp(steps) > 1e-9 * np.ptp(t)
     if not t.size or not np.all(np.isfinite(t)) or np.any(steps <= 0) or uneven:
         raise LateralModelError("free_response needs finite, increasing, equally spaced times t")

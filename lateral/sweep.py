@@ -21,10 +21,9 @@ Rank one ("paper" terms, rolling moment only): ``A(k) = A0 + k b c^T`` with
 ``b = q S b (0, I_zz, I_xz, 0, 0) / Delta`` and ``c = (0, 0, 0, C_l_phi, C_l_psi)`` per unit
 k, so the closed-loop characteristic polynomial is affine in k,
 ``det(sI - A0 - k b c^T) = den(s) + k num(s)``: a root locus of ``G(s) = c^T (sI - A0)^-1 b``
-(python-control ``root_locus_map`` of ``ss(A0, b, -c^T, 0)``, whose negative feedback
-closes ``A0 + k b c^T``). The "aero" and "full" sets (C_n, C_Y and inertial terms) are not
-rank one: batched
-eigenvalues only.
+(:func:`root_locus`, the roots python-control's ``root_locus_map`` gives for
+``ss(A0, b, -c^T, 0)``, whose negative feedback closes ``A0 + k b c^T``). The "aero" and
+"full" sets (C_n, C_Y and inertial terms) are not rank one: batched eigenvalues only.
 """
 
 from __future__ import annotations
@@ -412,6 +411,10 @@ class RankOneLoop:
     den: np.ndarray
     num: np.ndarray
 
+    def __getstate__(self) -> dict:
+        # the python-control system, once built, does not pickle: it is built again on use
+        return {k: v for k, v in self.__dict__.items() if k != "sys"}
+
     @functools.cached_property
     def sys(self) -> control.StateSpace:
         import control
@@ -477,9 +480,13 @@ def root_locus(loop: RankOneLoop, gains) -> np.ndarray:
     followed from one gain to the next as :func:`sweep_gradient` follows its modes. The same
     roots as python-control's ``root_locus_map`` of ``loop.sys`` (tested), without its
     2 s import."""
-    gains = np.asarray(gains, dtype=float).reshape(-1)
+    gains = np.asarray(gains, dtype=float)
+    if gains.ndim != 1 or not np.all(np.isfinite(gains)):
+        raise LateralModelError(f"root_locus needs a 1-D array of finite gains [1/s], got {gains}")
     poly = loop.den[None, :] + gains[:, None] * loop.num[None, :]  # increasing powers
-    n = poly.shape[1] - 1  # den is monic of degree 5; num has degree 4 (c^T b = 0)
+    # den is monic of degree 5 and num of degree 4 (c^T b = 0: the shear acts through the
+    # attitude states, which b does not drive), so every den + k num is of degree 5
+    n = poly.shape[1] - 1
     companion = np.zeros((len(gains), n, n))
     companion[:, 1:, :-1] = np.eye(n - 1)
     companion[:, :, -1] = -poly[:, :-1] / poly[:, -1:]

@@ -64,6 +64,13 @@ class Series:
         return buf.getvalue()
 
 
+def format_tables(series) -> None:
+    """Make (and keep) the CSV text of each series now (:attr:`Series.csv`): in the process
+    that made them, while the others still compute, not in the report's last step."""
+    for s in series:
+        _ = s.csv
+
+
 #: Verdicts of the comparison table.
 VERDICTS: tuple[str, ...] = (
     "reproduced",

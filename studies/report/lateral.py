@@ -10,7 +10,14 @@ import numpy as np
 
 from aero.coefficients import ROWS
 from studies.report.common import coefficients_for
-from studies.report.content import Comparison, ReportFigure, ReportOptions, Series, StudyOutput
+from studies.report.content import (
+    Comparison,
+    ReportFigure,
+    ReportOptions,
+    Series,
+    StudyOutput,
+    format_tables,
+)
 from studies.report.parallel import Background
 
 if TYPE_CHECKING:
@@ -412,7 +419,7 @@ def _mode_map_part(options, model, coeffs):
     nothing of its sweeps."""
     mm = _mode_map(options, model, coeffs)
     table = _mode_map_series(mm)
-    _ = table.csv  # formatted where the map is made
+    format_tables([table])  # where the map is made
     return mm, table
 
 

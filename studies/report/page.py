@@ -30,6 +30,7 @@ from studies.report.content import (
     Series,
     Study,
     StudyOutput,
+    format_tables,
 )
 from studies.report.figures.render import BackgroundRenderer, draw_png
 from studies.report.folder import OutputFolder
@@ -302,8 +303,7 @@ def _run_studies(bar, studies, options, shared, outputs, wall, renderer, progres
                 renderer.submit(figures)  # (a repeated name is reported below)
             bar.update()
         for output in done.values():
-            for s in output.series:
-                _ = s.csv  # formatted now, while the separate studies still compute
+            format_tables(output.series)  # while the separate studies still compute
         drawn: dict[str, tuple[bytes, str]] = {}
         for name in elsewhere:
             bar.set_postfix_str(f"{name} (own process)")

@@ -27,7 +27,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
-from studies.report.content import ReportFigure, StudyOutput
+from studies.report.content import ReportFigure, StudyOutput, format_tables
 from studies.report.figures.render import draw_png, start_forked, start_method
 
 
@@ -80,8 +80,10 @@ class StudyChildren:
         """Fork a child that runs ``study(options, {})`` and draws its figures."""
         receive, send = self._ctx.Pipe(duplex=False)
         proc = self._ctx.Process(target=_run_in_child, args=(send, study, options))
-        start_forked(proc)
-        send.close()
+        try:
+            start_forked(proc)
+        finally:
+            send.close()
         self._jobs[name] = (receive, proc)
 
     def result(self, name: str) -> tuple[StudyOutput, dict[str, tuple[bytes, str]], float]:
@@ -125,24 +127,33 @@ class Background:
     def __init__(self, fn, *args, enabled: bool = True):
         self._call = (fn, args)
         self._job = None
+        self._done = False
+        self._value = None
         ctx = start_method() if enabled else None
         if ctx is not None:
             receive, send = ctx.Pipe(duplex=False)
             proc = ctx.Process(target=_compute_in_child, args=(send, fn, args))
-            start_forked(proc)
-            send.close()
+            try:
+                start_forked(proc)
+            finally:
+                send.close()
             self._job = (receive, proc)
 
     def result(self):
-        """The value of ``fn(*args)`` (waits for the child; computes it here without one)."""
+        """The value of ``fn(*args)`` (waits for the child; computes it here without one);
+        the same value again on a second call."""
+        if self._done:
+            return self._value
         if self._job is None:
             fn, args = self._call
-            return fn(*args)
-        receive, proc = self._job
-        self._job = None
-        value, caught = _received(receive, proc, f"{self._call[0].__name__}'s process")
-        for category, message in caught:
-            warnings.warn(message, category, stacklevel=2)
+            value = fn(*args)
+        else:
+            receive, proc = self._job
+            self._job = None
+            value, caught = _received(receive, proc, f"{self._call[0].__name__}'s process")
+            for category, message in caught:
+                warnings.warn(message, category, stacklevel=2)
+        self._done, self._value = True, value
         return value
 
     def close(self) -> None:
@@ -163,11 +174,16 @@ class Background:
 
 
 def _received(receive, proc, what: str):
-    """The payload a child sent (:func:`_compute_in_child`), its error raised here."""
+    """The payload a child sent (:func:`_send`), its error raised here; the child stopped
+    if this process is interrupted while it waits."""
     try:
         status, payload = receive.recv()
     except EOFError:
         status, payload = "error", RuntimeError(f"{what} ended early")
+    except BaseException:
+        if proc.is_alive():
+            proc.terminate()
+        raise
     finally:
         receive.close()
         proc.join()
@@ -188,7 +204,19 @@ def _compute_in_child(send, fn, args) -> None:
         result = ("interrupted", None)
     except Exception as exc:  # sent to the caller, which raises it
         result = ("error", _sendable(exc))
-    send.send(result)
+    _send(send, result)
+
+
+def _send(send, result) -> None:
+    """Send ``result`` and close; a result that does not pickle is sent as the error."""
+    from multiprocessing.reduction import ForkingPickler
+
+    try:
+        data = ForkingPickler.dumps(result)
+    except Exception:  # noqa: BLE001 - any pickling failure: the caller gets the traceback
+        failure = RuntimeError(f"a report study's result cannot be sent:\n{traceback.format_exc()}")
+        data = ForkingPickler.dumps(("error", failure))
+    send.send_bytes(data)
     send.close()
 
 
@@ -215,8 +243,7 @@ def _run_in_child(send, study, options) -> None:
             warnings.simplefilter("always")
             output = study(options, {})
             pngs = {f.stem: draw_png(f.figure) for f in output.figures}
-            for s in output.series:
-                _ = s.csv  # formatted here, beside the other processes; sent with the series
+            format_tables(output.series)  # here, beside the others; sent with the series
         wall = time.perf_counter() - t0
         bare = tuple(ReportFigure(f.stem, None, f.caption) for f in output.figures)
         said = [(w.category, str(w.message)) for w in caught]
@@ -225,8 +252,7 @@ def _run_in_child(send, study, options) -> None:
         result = ("interrupted", None)
     except Exception as exc:  # sent to the report's process, which raises it
         result = ("error", _sendable(exc))
-    send.send(result)
-    send.close()
+    _send(send, result)
 
 
 def _sendable(exc: Exception) -> Exception:

@@ -37,6 +37,12 @@ def _fmt(run: dict) -> str:
     )
 
 
+def _have(module: str) -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec(module) is not None
+
+
 def _jsbsim_flights(preset: str, offset: float) -> list[tuple[float, float]] | None:
     """JSBSim's 737 with its own autopilot on the off-axis track, without and with the
     gradient loads: (peak bank [deg], peak aileron fraction) of each, or None without the
@@ -251,7 +257,9 @@ def study_simulation(options, shared: dict) -> StudyOutput:
     # JSBSim's flights and the optimal control need nothing of this project's flights: they
     # run in processes of their own meanwhile (where the machine can fork)
     with (
-        Background(_jsbsim_flights, options.preset, OFFSETS_M[-1]) as jsbsim_flights,
+        Background(
+            _jsbsim_flights, options.preset, OFFSETS_M[-1], enabled=_have("jsbsim")
+        ) as jsbsim_flights,
         Background(_ocp_row, options, enabled=not options.fast) as ocp_row,
     ):
         _fly(options, dt, comps, rows, figures)

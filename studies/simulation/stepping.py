@@ -1,7 +1,7 @@
 """The integration step of the simulation: its default and the range that was checked.
 
-A module of its own, free of the heavy imports of the engine (python-control, the rigid
-body), so that ``windshear simulate`` refuses a bad ``--dt`` before any work.
+A module of its own, free of the heavy imports of the engine (the rigid body, scipy), so
+that ``windshear simulate`` refuses a bad ``--dt`` before any work.
 """
 
 from __future__ import annotations

@@ -98,11 +98,17 @@ def test_body_and_stability_frames_give_the_same_motion(base):
     np.testing.assert_allclose(np.sort_complex(ms.poles()), np.sort_complex(mb.poles()), atol=1e-10)
 
 
-def test_system_is_built_once_from_the_stored_matrices():
+def test_system_is_built_once_from_the_stored_matrices_and_left_out_of_a_pickle():
+    import pickle
+
     model = build_model(AIRPLANE.mass, AIRPLANE.condition, AIRPLANE.geometry, AIRPLANE.bases[0])
     assert model.sys is model.sys  # built on first use, then kept
     for name in "ABCD":
         np.testing.assert_array_equal(getattr(model.sys, name), getattr(model, name))
+    # a python-control system does not pickle; the model does, its system built again
+    back = pickle.loads(pickle.dumps(model))
+    np.testing.assert_array_equal(back.A, model.A)
+    assert back.sys.state_labels == model.sys.state_labels
 
 
 def test_free_response_equals_python_control_initial_response():
@@ -132,8 +138,10 @@ def test_free_response_equals_python_control_initial_response():
         (np.eye(2), [1.0, 0.0], [1.0, 0.0]),
         (np.eye(2), [0.0, np.nan], [1.0, 0.0]),
         (np.eye(2), [], [1.0, 0.0]),
+        (np.array([[np.nan, 0.0], [0.0, 1.0]]), [0.0, 1.0], [1.0, 0.0]),
+        (np.eye(2), [[0.0, 1.0]], [1.0, 0.0]),
     ],
-    ids=["x0-size", "not-square", "uneven", "decreasing", "nan", "empty"],
+    ids=["x0-size", "not-square", "uneven", "decreasing", "nan", "empty", "nan-A", "2-D-t"],
 )
 def test_free_response_refuses_bad_input(A, t, x0):
     with pytest.raises(LateralModelError, match="free_response needs"):

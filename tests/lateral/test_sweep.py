@@ -161,23 +161,40 @@ def test_root_locus_branches_equal_batched_eigenvalues():
 
 
 def test_root_locus_equals_python_control_root_locus_map():
+    import pickle
+
     import control
+    from scipy.optimize import linear_sum_assignment
 
     gains = sweep_values(-0.3, 0.3, 0.01)
     for closure in ("none", "2d"):
         loop = rank_one_loop(MODEL, COEFFS, closure=closure)
         ours = root_locus(loop, gains)
         ref = np.asarray(control.root_locus_map(loop.sys, gains).loci)
-        # the same closed-loop roots from two polynomial routes (python-control converts
-        # ss(A0, b, -c, 0) to a transfer function): 1e-12 away from double roots (measured
-        # 1e-14), 1e-6 for the sqrt(eps) spread of a near-double root
         for a, b in zip(ours, ref, strict=True):
-            np.testing.assert_allclose(np.sort_complex(a), np.sort_complex(b), atol=1e-6)
-        # each branch is followed from gain to gain as smoothly as python-control's own
-        # ordering follows it (a swap of two branches would jump between them); 1 % for
-        # rounding of equal jumps
-        jump = np.max(np.abs(np.diff(ours, axis=0)))
-        assert jump <= 1.01 * np.max(np.abs(np.diff(ref, axis=0))), jump
+            # the same closed-loop roots from two polynomial routes (python-control converts
+            # ss(A0, b, -c, 0) to a transfer function), paired by least distance: 1e-12 for
+            # a root at least 1e-3 1/s from the others (measured 1e-14), 1e-6 near a double
+            # root (the sqrt(eps) spread of its two roots)
+            rows, cols = linear_sum_assignment(np.abs(a[:, None] - b[None, :]))
+            gap = np.abs(b[:, None] - b[None, :]) + np.diag(np.full(5, np.inf))
+            tol = np.where(gap.min(axis=1) < 1e-3, 1e-6, 1e-12)[cols]
+            assert np.all(np.abs(a[rows] - b[cols]) <= tol)
+        # each branch is followed: from one gain to the next the roots keep the order of
+        # least total distance (a swap of two branches would pay more)
+        for k in range(1, len(gains)):
+            step = np.abs(ours[k - 1][:, None] - ours[k][None, :])
+            best = step[linear_sum_assignment(step)].sum()
+            assert np.abs(ours[k] - ours[k - 1]).sum() <= best + 1e-12
+    # the loop pickles once its python-control system is built (the system is left out)
+    assert pickle.loads(pickle.dumps(loop)).sys.nstates == 5
+
+
+@pytest.mark.parametrize("gains", [[0.1, float("nan")], [[0.1, 0.2]]], ids=["nan", "2-D"])
+def test_root_locus_refuses_bad_gains(gains):
+    loop = rank_one_loop(MODEL, COEFFS)
+    with pytest.raises(LateralModelError, match="root_locus needs a 1-D array of finite gains"):
+        root_locus(loop, gains)
 
 
 def test_breakaway_and_crossing_agree_with_dense_sweep():

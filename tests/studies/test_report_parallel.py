@@ -233,3 +233,17 @@ def test_leaving_the_block_stops_a_background_part_still_running(tmp_path):
         proc = part._job[1]
         raise KeyError("the study failed meanwhile")
     assert not proc.is_alive() and not mark.exists()
+
+
+def _unpicklable(x):
+    return lambda: x  # a lambda does not pickle
+
+
+@needs_fork
+def test_a_background_result_is_kept_and_one_that_cannot_be_sent_says_why():
+    with Background(_pid_and_square, 5) as part:
+        with pytest.warns(FlowConditionWarning):
+            first = part.result()
+        assert part.result() == first  # kept: not computed again here
+    with Background(_unpicklable, 1) as part, pytest.raises(RuntimeError, match="cannot be sent"):
+        part.result()

@@ -51,10 +51,12 @@ def start_forked(proc) -> None:
     """Start the forked ``proc`` with the garbage collector's objects frozen (``gc.freeze``):
     the child's collections then leave the inherited heap alone, instead of walking every
     object of it and so copying each page it touches (copy-on-write). This process unfreezes
-    them at once; the child, short-lived, keeps them frozen."""
+    them at once (unless they were frozen before: a child forking a child of its own keeps
+    its inherited heap frozen); the child, short-lived, keeps them frozen."""
     import gc
     import warnings
 
+    frozen_before = gc.get_freeze_count() > 0
     gc.freeze()
     try:
         with warnings.catch_warnings():
@@ -64,15 +66,19 @@ def start_forked(proc) -> None:
             warnings.filterwarnings("ignore", message=".*fork.*", category=DeprecationWarning)
             proc.start()
     finally:
-        gc.unfreeze()
+        if not frozen_before:
+            gc.unfreeze()
 
 
 def start_method():
-    """The ``fork`` context of multiprocessing, or None where there is none (a child then
-    inherits the figures and everything computed, nothing pickled)."""
+    """The ``fork`` context of multiprocessing, or None where there is none or where this
+    process may not have children (a daemonic one, such as a pool's worker). A forked child
+    inherits the figures and everything computed, nothing pickled."""
     import multiprocessing
 
     if "fork" not in multiprocessing.get_all_start_methods():
+        return None
+    if multiprocessing.current_process().daemon:
         return None
     return multiprocessing.get_context("fork")
 
@@ -112,8 +118,10 @@ class BackgroundRenderer:
             receive, send = self._ctx.Pipe(duplex=False)
             part = figures[i : i + FIGURES_PER_CHILD]
             proc = self._ctx.Process(target=_draw_in_child, args=(send, part))
-            start_forked(proc)
-            send.close()
+            try:
+                start_forked(proc)
+            finally:
+                send.close()
             self._jobs.append((receive, proc))
 
     def collect(self, done=None) -> dict[str, tuple[bytes, str]]:
