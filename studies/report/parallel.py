@@ -28,7 +28,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from studies.report.content import ReportFigure, StudyOutput, format_tables
-from studies.report.figures.render import draw_png, start_forked, start_method
+from studies.report.figures.render import (
+    BackgroundRenderer,
+    draw_png,
+    start_forked,
+    start_method,
+)
 
 
 @dataclass(frozen=True)
@@ -242,7 +247,7 @@ def _run_in_child(send, study, options) -> None:
             # every warning is recorded; this process's filters apply when it is issued
             warnings.simplefilter("always")
             output = study(options, {})
-            pngs = {f.stem: draw_png(f.figure) for f in output.figures}
+            pngs = _draw(output.figures)
             format_tables(output.series)  # here, beside the others; sent with the series
         wall = time.perf_counter() - t0
         bare = tuple(ReportFigure(f.stem, None, f.caption) for f in output.figures)
@@ -253,6 +258,17 @@ def _run_in_child(send, study, options) -> None:
     except Exception as exc:  # sent to the report's process, which raises it
         result = ("error", _sendable(exc))
     _send(send, result)
+
+
+def _draw(figures) -> dict[str, tuple[bytes, str]]:
+    """(PNG bytes, layout) by stem: drawn in children of this process, a few figures each,
+    so that a study's figures are not drawn one after the other at the end of the report
+    (here, in turn, where this process may have no children)."""
+    renderer = BackgroundRenderer()
+    if not renderer.active:
+        return {f.stem: draw_png(f.figure) for f in figures}
+    renderer.submit(figures)
+    return renderer.collect()
 
 
 def _sendable(exc: Exception) -> Exception:
