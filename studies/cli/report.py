@@ -53,7 +53,7 @@ def register(subparsers) -> None:
         "--fast",
         action="store_true",
         help="coarse lattice (4 x 10 panels per surface), coarse sweeps, a 41 x 41 mode "
-        "map and no optimal-control row: about 11 s instead of 18 s (on 2 cores, numba's "
+        "map and no optimal-control row: about 9 s instead of 13 s (on 2 cores, numba's "
         "cache warm), for trying things out and for tests",
     )
     p.add_argument(
