@@ -240,7 +240,20 @@ def _threads_of_this_process():
     return dask.config.set(scheduler="synchronous")
 
 
+def _stop_on_terminate() -> None:
+    """In a child with children of its own: SIGTERM (the report stopping it after a failure
+    or Ctrl-C) raised as KeyboardInterrupt, so that its ``with`` blocks stop those children
+    too instead of leaving them running, holding the terminal's pipes."""
+    import signal
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, interrupt)
+
+
 def _run_in_child(send, study, options) -> None:
+    _stop_on_terminate()
     try:
         t0 = time.perf_counter()
         with _threads_of_this_process(), warnings.catch_warnings(record=True) as caught:
@@ -267,8 +280,11 @@ def _draw(figures) -> dict[str, tuple[bytes, str]]:
     renderer = BackgroundRenderer()
     if not renderer.active:
         return {f.stem: draw_png(f.figure) for f in figures}
-    renderer.submit(figures)
-    return renderer.collect()
+    try:
+        renderer.submit(figures)
+        return renderer.collect()
+    finally:
+        renderer.close()  # (after an interruption: no child left drawing)
 
 
 def _sendable(exc: Exception) -> Exception:

@@ -247,3 +247,50 @@ def test_a_background_result_is_kept_and_one_that_cannot_be_sent_says_why():
         assert part.result() == first  # kept: not computed again here
     with Background(_unpicklable, 1) as part, pytest.raises(RuntimeError, match="cannot be sent"):
         part.result()
+
+
+def _pid_to_file_then_sleep(path):
+    import time
+
+    path.write_text(str(os.getpid()))
+    time.sleep(60)
+
+
+def _study_with_a_background_part(options, shared):
+    import time
+
+    with Background(_pid_to_file_then_sleep, options.mark):
+        time.sleep(60)
+    return StudyOutput(title="never", text="")
+
+
+@needs_fork
+def test_stopping_a_study_child_stops_the_children_it_started(tmp_path):
+    # the report stops a study's process after a failure or Ctrl-C (SIGTERM): the processes
+    # that one had started must stop with it (left running, they held the terminal's pipes
+    # and the report's exit waited for them)
+    import dataclasses
+    import time
+
+    mark = tmp_path / "pid"
+
+    @dataclasses.dataclass
+    class Options:
+        mark: object
+
+    children = StudyChildren()
+    children.start("s", separate(_study_with_a_background_part), Options(mark))
+    for _ in range(300):  # up to 30 s for the grandchild to start on a loaded machine
+        if mark.exists() and mark.read_text():
+            break
+        time.sleep(0.1)
+    grandchild = int(mark.read_text())
+    children.close()
+    for _ in range(100):  # its parent reaps it right after terminating it
+        try:
+            os.kill(grandchild, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        pytest.fail(f"process {grandchild} still runs after its study's process was stopped")
