@@ -43,11 +43,20 @@ def test_lateral_work_on_arrays_imports_no_python_control():
         "root_locus(rank_one_loop(m, co), [-0.1, 0.1])\n"
         "free_response(sw.A[0], np.linspace(0, 10, 11), np.ones(5))\n"
         "lqr(m.A, m.B, np.eye(5), np.eye(2))\n"
-        "bad = [x for x in ('control', 'scipy.signal', 'matplotlib.pyplot') if x in sys.modules]\n"
-        "print('HEAVY:' + ','.join(bad))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip().splitlines()[-1] == "HEAVY:"
+    assert _loaded_after(code, ("control", "scipy.signal", "matplotlib.pyplot")) == []
+
+
+def _loaded_after(code: str, modules) -> list[str]:
+    """Which of ``modules`` a fresh interpreter has imported after running ``code``."""
+    probe = (
+        "\nimport sys\n"
+        f"print('LOADED:' + ','.join(m for m in {tuple(modules)!r} if m in sys.modules))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code + probe], capture_output=True, text=True, check=True
+    )
+    return [m for m in out.stdout.strip().splitlines()[-1].removeprefix("LOADED:").split(",") if m]
 
 
 def test_cli_without_command_exits_2(capsys):
@@ -146,12 +155,9 @@ def test_help_and_version_import_no_heavy_module(argv):
         f"    main({argv!r})\n"
         "except SystemExit:\n"
         "    pass\n"
-        "bad = [m for m in ('control', 'scipy.signal', 'scipy.optimize', 'scipy.special', "
-        "'matplotlib', 'casadi') if m in sys.modules]\n"
-        "print('HEAVY:' + ','.join(bad))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip().splitlines()[-1] == "HEAVY:"
+    heavy = ("control", "scipy.signal", "scipy.optimize", "scipy.special", "matplotlib", "casadi")
+    assert _loaded_after(code, heavy) == []
 
 
 def test_registry_summaries_are_the_commands_own_help_lines():
