@@ -30,6 +30,7 @@ from dataclasses import dataclass, replace
 from studies.report.content import ReportFigure, StudyOutput, format_tables
 from studies.report.figures.render import (
     BackgroundRenderer,
+    die_with_parent,
     draw_png,
     start_forked,
     start_method,
@@ -200,6 +201,8 @@ def _received(receive, proc, what: str):
 
 
 def _compute_in_child(send, fn, args) -> None:
+    _quiet_on_terminate()
+    die_with_parent()
     try:
         with _threads_of_this_process(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")  # recorded; the caller's filters apply later
@@ -213,8 +216,12 @@ def _compute_in_child(send, fn, args) -> None:
 
 
 def _send(send, result) -> None:
-    """Send ``result`` and close; a result that does not pickle is sent as the error."""
+    """Send ``result`` and close; a result that does not pickle is sent as the error. A
+    SIGTERM from here on ends the process quietly (its children are stopped already)."""
+    import signal
     from multiprocessing.reduction import ForkingPickler
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
     try:
         data = ForkingPickler.dumps(result)
@@ -240,6 +247,14 @@ def _threads_of_this_process():
     return dask.config.set(scheduler="synchronous")
 
 
+def _quiet_on_terminate() -> None:
+    """In a child without children of its own: SIGTERM ends it at once (the default; a
+    child of a study's process inherits that process's handler)."""
+    import signal
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def _stop_on_terminate() -> None:
     """In a child with children of its own: SIGTERM (the report stopping it after a failure
     or Ctrl-C) raised as KeyboardInterrupt, so that its ``with`` blocks stop those children
@@ -254,6 +269,7 @@ def _stop_on_terminate() -> None:
 
 def _run_in_child(send, study, options) -> None:
     _stop_on_terminate()
+    die_with_parent()
     try:
         t0 = time.perf_counter()
         with _threads_of_this_process(), warnings.catch_warnings(record=True) as caught:

@@ -294,3 +294,38 @@ def test_stopping_a_study_child_stops_the_children_it_started(tmp_path):
         time.sleep(0.1)
     else:
         pytest.fail(f"process {grandchild} still runs after its study's process was stopped")
+
+
+@needs_fork
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_a_child_whose_parent_is_killed_outright_ends_too(tmp_path):
+    # SIGKILL leaves the study's process no handler to run: the kernel ends its children
+    # (studies.report.figures.render.die_with_parent)
+    import dataclasses
+    import signal
+    import time
+
+    mark = tmp_path / "pid"
+
+    @dataclasses.dataclass
+    class Options:
+        mark: object
+
+    children = StudyChildren()
+    children.start("s", separate(_study_with_a_background_part), Options(mark))
+    for _ in range(300):  # up to 30 s for the grandchild to start on a loaded machine
+        if mark.exists() and mark.read_text():
+            break
+        time.sleep(0.1)
+    grandchild = int(mark.read_text())
+    os.kill(children._jobs["s"][1].pid, signal.SIGKILL)
+    children.close()
+    for _ in range(100):  # an orphan is reaped by init once it ends
+        try:
+            os.kill(grandchild, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(grandchild, signal.SIGKILL)
+        pytest.fail(f"process {grandchild} outlived its killed parent")

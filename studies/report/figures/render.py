@@ -47,6 +47,31 @@ def draw_png(fig: Figure, *, dpi: int = DPI) -> tuple[bytes, str]:
     return buf.getvalue(), "none" if engine is None else "constrained"
 
 
+#: The process that forks the report's children (set by :func:`start_forked`, read by
+#: the child, which inherits it).
+_FORKED_BY = [0]
+
+
+def die_with_parent() -> None:
+    """In a forked child: be sent SIGTERM when the process that forked it ends (Linux's
+    ``PR_SET_PDEATHSIG``), so that no child of the report is left running, holding the
+    terminal's pipes, after its parent was stopped at any moment (a Ctrl-C can fall between
+    a fork and the bookkeeping that would stop the child). Elsewhere: nothing."""
+    import ctypes
+    import os
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM), 0, 0, 0)
+    except (OSError, AttributeError):  # no prctl here: nothing to do
+        return
+    if os.getppid() != _FORKED_BY[0]:  # the parent ended before the call
+        os.kill(os.getpid(), signal.SIGTERM)
+
+
 def start_forked(proc) -> None:
     """Start the forked ``proc`` with the garbage collector's objects frozen (``gc.freeze``):
     the child's collections then leave the inherited heap alone, instead of walking every
@@ -54,9 +79,11 @@ def start_forked(proc) -> None:
     them at once (unless they were frozen before: a child forking a child of its own keeps
     its inherited heap frozen); the child, short-lived, keeps them frozen."""
     import gc
+    import os
     import warnings
 
     frozen_before = gc.get_freeze_count() > 0
+    _FORKED_BY[0] = os.getpid()
     gc.freeze()
     try:
         with warnings.catch_warnings():
@@ -151,7 +178,13 @@ class BackgroundRenderer:
 
 
 def _draw_in_child(send, figures) -> None:
+    import signal
     import traceback
+
+    # SIGTERM (stopped after a failure or Ctrl-C) ends it at once, whatever handler the
+    # process it was forked from had; so does its parent's end
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    die_with_parent()
 
     try:
         result = ("ok", {f.stem: draw_png(f.figure) for f in figures})
