@@ -257,14 +257,20 @@ def _quiet_on_terminate() -> None:
 
 def _stop_on_terminate() -> None:
     """In a child with children of its own: SIGTERM (the report stopping it after a failure
-    or Ctrl-C) raised as KeyboardInterrupt, so that its ``with`` blocks stop those children
-    too instead of leaving them running, holding the terminal's pipes."""
+    or Ctrl-C) stops those children and ends this one at once (``os._exit``), instead of
+    leaving them running, holding the terminal's pipes. (Raising KeyboardInterrupt there
+    instead could be swallowed where Python ignores exceptions, in a finaliser: seen as a
+    rare hang.)"""
+    import multiprocessing
+    import os
     import signal
 
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
+    def stop(signum, frame):
+        for child in multiprocessing.active_children():
+            child.terminate()
+        os._exit(128 + signum)
 
-    signal.signal(signal.SIGTERM, interrupt)
+    signal.signal(signal.SIGTERM, stop)
 
 
 def _run_in_child(send, study, options) -> None:
