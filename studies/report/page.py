@@ -27,7 +27,6 @@ from studies.report.content import (
     VERDICTS,
     ReportOptions,
     ReportResult,
-    Series,
     Study,
     StudyOutput,
     format_tables,
@@ -38,11 +37,6 @@ from studies.report.parallel import StudyChildren, is_separate
 
 #: Data files whose hashes go into the manifest: (package, file name pattern).
 DATA_PACKAGES = ("aero", "lateral", "studies")
-
-
-def csv_text(series: Series) -> str:
-    """The series as CSV text (:attr:`studies.report.content.Series.csv`)."""
-    return series.csv
 
 
 def data_file_hashes() -> dict[str, str]:
@@ -242,7 +236,7 @@ def _render_files(
         for s in series:
             if f"{s.stem}.csv" in files:
                 raise StudyError(f"two series share the file name {s.stem!r}")
-            files[f"{s.stem}.csv"] = csv_text(s)
+            files[f"{s.stem}.csv"] = s.csv
             bar.update()
         bar.set_postfix_str("index.html")
         files["index.html"] = render_html(outputs, pngs, options)

@@ -30,10 +30,11 @@ from dataclasses import dataclass, replace
 from studies.report.content import ReportFigure, StudyOutput, format_tables
 from studies.report.figures.render import (
     BackgroundRenderer,
-    die_with_parent,
+    become_child,
     draw_png,
     start_forked,
     start_method,
+    stop_child,
 )
 
 
@@ -109,10 +110,7 @@ class StudyChildren:
     def close(self) -> None:
         """Stop every child still running (after a failure or Ctrl-C: nothing left)."""
         for receive, proc in self._jobs.values():
-            if proc.is_alive():
-                proc.terminate()
-            proc.join()
-            receive.close()
+            stop_child(receive, proc)
         self._jobs.clear()
 
 
@@ -165,12 +163,8 @@ class Background:
     def close(self) -> None:
         """Stop the child if it still runs."""
         if self._job is not None:
-            receive, proc = self._job
+            stop_child(*self._job)
             self._job = None
-            if proc.is_alive():
-                proc.terminate()
-            proc.join()
-            receive.close()
 
     def __enter__(self) -> Background:
         return self
@@ -187,12 +181,10 @@ def _received(receive, proc, what: str):
     except EOFError:
         status, payload = "error", RuntimeError(f"{what} ended early")
     except BaseException:
-        if proc.is_alive():
-            proc.terminate()
+        stop_child(receive, proc)
         raise
-    finally:
-        receive.close()
-        proc.join()
+    receive.close()
+    proc.join()
     if status == "interrupted":
         raise KeyboardInterrupt
     if status == "error":
@@ -201,8 +193,7 @@ def _received(receive, proc, what: str):
 
 
 def _compute_in_child(send, fn, args) -> None:
-    _quiet_on_terminate()
-    die_with_parent()
+    become_child()
     try:
         with _threads_of_this_process(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")  # recorded; the caller's filters apply later
@@ -216,12 +207,8 @@ def _compute_in_child(send, fn, args) -> None:
 
 
 def _send(send, result) -> None:
-    """Send ``result`` and close; a result that does not pickle is sent as the error. A
-    SIGTERM from here on ends the process quietly (its children are stopped already)."""
-    import signal
+    """Send ``result`` and close; a result that does not pickle is sent as the error."""
     from multiprocessing.reduction import ForkingPickler
-
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
     try:
         data = ForkingPickler.dumps(result)
@@ -247,35 +234,8 @@ def _threads_of_this_process():
     return dask.config.set(scheduler="synchronous")
 
 
-def _quiet_on_terminate() -> None:
-    """In a child without children of its own: SIGTERM ends it at once (the default; a
-    child of a study's process inherits that process's handler)."""
-    import signal
-
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-
-def _stop_on_terminate() -> None:
-    """In a child with children of its own: SIGTERM (the report stopping it after a failure
-    or Ctrl-C) stops those children and ends this one at once (``os._exit``), instead of
-    leaving them running, holding the terminal's pipes. (Raising KeyboardInterrupt there
-    instead could be swallowed where Python ignores exceptions, in a finaliser: seen as a
-    rare hang.)"""
-    import multiprocessing
-    import os
-    import signal
-
-    def stop(signum, frame):
-        for child in multiprocessing.active_children():
-            child.terminate()
-        os._exit(128 + signum)
-
-    signal.signal(signal.SIGTERM, stop)
-
-
 def _run_in_child(send, study, options) -> None:
-    _stop_on_terminate()
-    die_with_parent()
+    become_child(has_children=True)  # its Background parts and drawing children
     try:
         t0 = time.perf_counter()
         with _threads_of_this_process(), warnings.catch_warnings(record=True) as caught:

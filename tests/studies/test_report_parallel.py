@@ -264,11 +264,8 @@ def _study_with_a_background_part(options, shared):
     return StudyOutput(title="never", text="")
 
 
-@needs_fork
-def test_stopping_a_study_child_stops_the_children_it_started(tmp_path):
-    # the report stops a study's process after a failure or Ctrl-C (SIGTERM): the processes
-    # that one had started must stop with it (left running, they held the terminal's pipes
-    # and the report's exit waited for them)
+def _study_child_with_a_grandchild(tmp_path):
+    """A study's process (StudyChildren) running a Background part: (children, its pid)."""
     import dataclasses
     import time
 
@@ -284,48 +281,42 @@ def test_stopping_a_study_child_stops_the_children_it_started(tmp_path):
         if mark.exists() and mark.read_text():
             break
         time.sleep(0.1)
-    grandchild = int(mark.read_text())
-    children.close()
-    for _ in range(100):  # its parent reaps it right after terminating it
+    return children, int(mark.read_text())
+
+
+def _ends(pid: int) -> bool:
+    """True once process ``pid`` is gone (within 10 s)."""
+    import time
+
+    for _ in range(100):
         try:
-            os.kill(grandchild, 0)
+            os.kill(pid, 0)
         except ProcessLookupError:
-            break
+            return True
         time.sleep(0.1)
-    else:
-        pytest.fail(f"process {grandchild} still runs after its study's process was stopped")
+    return False
+
+
+@needs_fork
+def test_stopping_a_study_child_stops_the_children_it_started(tmp_path):
+    # the report stops a study's process after a failure or Ctrl-C (SIGTERM): the processes
+    # that one had started must stop with it (left running, they held the terminal's pipes
+    # and the report's exit waited for them); its parent reaps it right after terminating it
+    children, grandchild = _study_child_with_a_grandchild(tmp_path)
+    children.close()
+    assert _ends(grandchild), f"process {grandchild} runs after its study's process stopped"
 
 
 @needs_fork
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
 def test_a_child_whose_parent_is_killed_outright_ends_too(tmp_path):
     # SIGKILL leaves the study's process no handler to run: the kernel ends its children
-    # (studies.report.figures.render.die_with_parent)
-    import dataclasses
+    # (studies.report.figures.render.die_with_parent); init reaps the orphan once it ends
     import signal
-    import time
 
-    mark = tmp_path / "pid"
-
-    @dataclasses.dataclass
-    class Options:
-        mark: object
-
-    children = StudyChildren()
-    children.start("s", separate(_study_with_a_background_part), Options(mark))
-    for _ in range(300):  # up to 30 s for the grandchild to start on a loaded machine
-        if mark.exists() and mark.read_text():
-            break
-        time.sleep(0.1)
-    grandchild = int(mark.read_text())
+    children, grandchild = _study_child_with_a_grandchild(tmp_path)
     os.kill(children._jobs["s"][1].pid, signal.SIGKILL)
     children.close()
-    for _ in range(100):  # an orphan is reaped by init once it ends
-        try:
-            os.kill(grandchild, 0)
-        except ProcessLookupError:
-            break
-        time.sleep(0.1)
-    else:
+    if not _ends(grandchild):
         os.kill(grandchild, signal.SIGKILL)
         pytest.fail(f"process {grandchild} outlived its killed parent")

@@ -72,6 +72,34 @@ def die_with_parent() -> None:
         os.kill(os.getpid(), signal.SIGTERM)
 
 
+def become_child(*, has_children: bool = False) -> None:
+    """The signal set-up of a forked child of the report, first thing in it: SIGTERM (the
+    report stopping it after a failure or Ctrl-C) ends it at once (``has_children``: after
+    terminating the children it started, which would otherwise be left running, holding the
+    terminal's pipes; raising KeyboardInterrupt there instead could be swallowed where
+    Python ignores exceptions, in a finaliser: seen as a rare hang), and so does the end of
+    its parent (:func:`die_with_parent`)."""
+    import multiprocessing
+    import os
+    import signal
+
+    def stop(signum, frame):
+        for child in multiprocessing.active_children():
+            child.terminate()
+        os._exit(128 + signum)
+
+    signal.signal(signal.SIGTERM, stop if has_children else signal.SIG_DFL)
+    die_with_parent()
+
+
+def stop_child(receive, proc) -> None:
+    """Terminate the child ``proc`` if it still runs, wait for it, close its pipe."""
+    if proc.is_alive():
+        proc.terminate()
+    proc.join()
+    receive.close()
+
+
 def start_forked(proc) -> None:
     """Start the forked ``proc`` with the garbage collector's objects frozen (``gc.freeze``):
     the child's collections then leave the inherited heap alone, instead of walking every
@@ -170,21 +198,14 @@ class BackgroundRenderer:
     def close(self) -> None:
         """Stop every child still drawing (after a failure: nothing left running)."""
         for receive, proc in self._jobs:
-            if proc.is_alive():
-                proc.terminate()
-            proc.join()
-            receive.close()
+            stop_child(receive, proc)
         self._jobs.clear()
 
 
 def _draw_in_child(send, figures) -> None:
-    import signal
     import traceback
 
-    # SIGTERM (stopped after a failure or Ctrl-C) ends it at once, whatever handler the
-    # process it was forked from had; so does its parent's end
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    die_with_parent()
+    become_child()
 
     try:
         result = ("ok", {f.stem: draw_png(f.figure) for f in figures})
