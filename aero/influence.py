@@ -277,15 +277,36 @@ def _whole_strips(lattice: Lattice, primary: np.ndarray) -> bool:
 
 def _strip_chunks(lattice: Lattice, at: str, rows, symmetric: bool, max_bytes: int):
     """(rows, mirror rows or None, tx, ty, tz) target chunks of the structured kernel."""
+    mi = lattice.mirror_index
     if rows is None:
         primary, mirrored = _primary(lattice, symmetric)
         if _whole_strips(lattice, primary):
             for r, tx, ty, tz in _strip_groups(lattice, at, primary, max_bytes):
-                yield r, (lattice.mirror_index[r] if mirrored else None), tx, ty, tz
+                yield r, (mi[r] if mirrored else None), tx, ty, tz
             return
         rows = np.arange(lattice.n_panels)
+    elif symmetric and mirror_closed(lattice, rows):
+        # a set holding the mirror image of each of its panels: half of it evaluated
+        for r, tx, ty, tz in _strip_targets(lattice, at, rows[mi[rows] > rows], max_bytes):
+            yield r, mi[r], tx, ty, tz
+        return
     for r, tx, ty, tz in _strip_targets(lattice, at, rows, max_bytes):
         yield r, None, tx, ty, tz
+
+
+def mirror_closed(lattice: Lattice, rows: np.ndarray) -> bool:
+    """True if the lattice has a mirror plane with no panel on it and the distinct panels
+    ``rows`` hold the mirror image of each of theirs (the flap panels of duplicated
+    surfaces, say)."""
+    if lattice.mirror_plane is None:
+        return False
+    mi = lattice.mirror_index
+    rows = np.asarray(rows)
+    if rows.size == 0 or np.any(mi[rows] == rows) or np.unique(rows).size != rows.size:
+        return False
+    flag = np.zeros(lattice.n_panels, dtype=bool)
+    flag[rows] = True
+    return bool(np.all(flag[mi[rows]]))
 
 
 # ------------------------------------------------------------------------ general kernel
@@ -447,14 +468,74 @@ def mirror_influence(
     if not np.array_equal(normals[mi], normals * _MIRROR):
         return None
     primary, _ = _primary(lattice, True)
-    rows = _primary_rows(
-        lattice, normals, primary, beta_pg(mach), max_bytes, workers, progress, compiled
-    )
+    args = (lattice, normals, primary, beta_pg(mach), max_bytes, workers, progress, compiled)
+    halves = _numpy_halves(*args)
+    if halves is not None:
+        return primary, *halves
+    rows = _primary_rows(*args)
     B, C = rows[:, primary], rows[:, mi[primary]]
     del rows  # (at most n^2 floats held at once, as A is)
     A_s = B + C
     B -= C
     return primary, A_s, B
+
+
+def _half_columns(lattice: Lattice, primary: np.ndarray):
+    """Per source block of the strip layout: (slice of the positions in ``primary`` of its
+    primary columns, their block-local columns, the block-local columns of their mirror
+    images), or None if a block holds the mirror image of a primary column of another."""
+    n = lattice.n_panels
+    pos = np.full(n, -1)
+    pos[primary] = np.arange(primary.size)
+    out = []
+    for p0, p1, *_ in _sources(lattice):
+        local = np.nonzero(pos[p0:p1] >= 0)[0]
+        mirror = lattice.mirror_index[p0 + local] - p0
+        if np.any((mirror < 0) | (mirror >= p1 - p0)):
+            return None
+        q = pos[p0 + local]
+        if q.size and not np.array_equal(q, np.arange(q[0], q[0] + q.size)):
+            return None  # (primary is sorted, so a block's positions are consecutive)
+        q0 = int(q[0]) if q.size else 0
+        out.append((slice(q0, q0 + q.size), local, mirror))
+    return out
+
+
+def _numpy_halves(lattice, normals, primary, bpg, max_bytes, workers, progress, compiled):
+    """(A_s, A_a) of :func:`mirror_influence` written chunk by chunk (B + C and B - C of
+    each chunk's rows, no (h, n) array of the rows A[P, :]), by the numpy kernel; None
+    where that does not apply (the general or the compiled kernel, targets that are not
+    whole strips, a block holding another block's mirror columns). The same numbers bit
+    for bit as the rows gathered afterwards."""
+    if lattice.strip_layout is None or use_compiled(lattice, compiled) is not None:
+        return None
+    cols = _half_columns(lattice, primary)
+    if cols is None or not _whole_strips(lattice, primary):
+        return None
+    n, h = lattice.n_panels, primary.size
+    pos = np.full(n, -1)
+    pos[primary] = np.arange(h)
+    A_s, A_a = np.empty((h, h)), np.empty((h, h))
+    nrm = normals[primary]
+    sources = _sources(lattice)
+
+    def chunk(rows, tx, ty, tz):
+        r = _as_slice(rows)
+        shape = tx.shape + (3,)
+        for (_, _, *src), (q, local, mirror) in zip(sources, cols, strict=True):
+            nw = StripTerms(tx, ty, tz, *src, core=lattice.core, beta_pg=bpg).normal_wash(
+                nrm[rows].reshape(shape)
+            )
+            b, c = nw[:, local], nw[:, mirror]
+            A_s[r, q] = b + c
+            b -= c
+            A_a[r, q] = b
+
+    at = "control_points"
+    chunks = _strip_chunks(lattice, at, None, True, max_bytes)
+    _run(chunk, ((pos[r], tx, ty, tz) for r, _, tx, ty, tz in chunks), workers, progress, n)
+    _count_numpy(h, n)
+    return A_s, A_a
 
 
 def _primary_rows(lattice, normals, primary, bpg, max_bytes, workers, progress, compiled):
@@ -568,7 +649,9 @@ def induced_velocities(
         Only these panels' points (None: all).
     mach : float
     symmetric, structured, max_bytes, workers, progress, compiled
-        As for :func:`influence_matrix` (``symmetric`` applies only with ``rows`` None).
+        As for :func:`influence_matrix`; with ``rows``, ``symmetric`` applies where they
+        hold the mirror image of each of theirs (:func:`mirror_closed`), to the
+        strip-structured kernel.
 
     Returns
     -------
@@ -584,14 +667,16 @@ def induced_velocities(
     pos = np.full(n, -1)
     pos[sel] = np.arange(sel.size)
     out = np.empty((sel.size, K, 3))
-    mirror = lattice.mirror_plane is not None and symmetric and all_rows
+    mirror = lattice.mirror_plane is not None and symmetric
+    structured = structured and lattice.strip_layout is not None
+    mirror = mirror and (all_rows or (structured and mirror_closed(lattice, sel)))
     # columns: g for the direct targets, then g at the mirror panels for the mirror targets
     gg = np.concatenate((g, g[lattice.mirror_index]), axis=1) if mirror else g
     bpg = beta_pg(mach)
-    if structured and lattice.strip_layout is not None:
+    if structured:
         fast = use_compiled(lattice, compiled)
         chunk = _velocity_chunk(out, pos, lattice, gg, K, at == "midpoints", bpg, fast)
-        chunks = _strip_chunks(lattice, at, rows, symmetric, max_bytes)
+        chunks = _strip_chunks(lattice, at, None if all_rows else sel, symmetric, max_bytes)
         _run(chunk, chunks, workers, progress, n)
         if fast is None:
             _count_numpy(sel.size, n)

@@ -44,9 +44,12 @@ Memory
 ------
 The public functions return (M, N, 3) arrays and are meant for modest M x N. The solver
 works chunk by chunk through :func:`horseshoe_components` and :func:`row_chunks`, so that
-no single (rows, N) temporary exceeds ``CHUNK_BYTES`` (256 kB, so that the about 20
-temporaries of one chunk stay in cache: measured 3x faster than 4 MB chunks; the working
-memory of the kernel is a few MB at any lattice size).
+no single (rows, N) temporary exceeds ``CHUNK_BYTES`` (1 MB: the working memory of the
+kernel is a few tens of MB at any lattice size). The strip-structured kernel's chunks are
+whole strips of targets; at 256 kB a 2000-panel lattice's chunk was one strip, and two
+threads were no faster than one (each chunk's numpy calls too short to keep both busy):
+1 MB made both kernel passes 1.5-1.9x faster on two threads and 1.1-1.3x on one, at 2000
+and 4000 panels, and 4 MB was slower again (out of cache; issue 25, docs/performance.md).
 
 References
 ----------
@@ -64,7 +67,7 @@ import numpy as np
 from aero.errors import GeometryError
 
 #: Largest single (rows, sources) float64 temporary of a chunked evaluation [bytes].
-CHUNK_BYTES = 256 * 1024
+CHUNK_BYTES = 1024 * 1024
 
 _INV_4PI = 1.0 / (4.0 * np.pi)
 #: Floor on |r1|, |r2| so that r0 . r1 / |r1| = 0 (not NaN) at an end point [m].

@@ -227,7 +227,10 @@ def _main(argv: list[str]) -> int:
         parser.print_help(sys.stderr)
         return 2
     from studies import interrupt
+    from studies.cli.allocator import keep_freed_memory
     from studies.cli.jsonout import collecting_warnings
+
+    keep_freed_memory()  # the command's process reuses what it frees (studies.cli.allocator)
 
     # a Ctrl-C is never lost in a callback (studies.interrupt)
     with warnings.catch_warnings(), collecting_warnings(), interrupt.installed():

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import aero.influence
 from aero.factors import factor_lattice
 from aero.influence import influence_matrix, mirror_influence
 from aero.lattice import build_lattice
@@ -82,6 +83,24 @@ def test_the_halves_are_the_blocks_of_the_whole_matrix(lattice):
     np.testing.assert_array_equal(A[np.ix_(mirror, primary)], C)
     np.testing.assert_array_equal(A_s, B + C)
     np.testing.assert_array_equal(A_a, B - C)
+
+
+def test_the_numpy_kernel_writes_the_halves_without_the_rows_of_a(lattice, monkeypatch):
+    """The numpy kernel adds and subtracts each chunk's primary and mirror columns as it
+    goes (no (n/2, n) array of the rows A[P, :], half the memory traffic): the same bits as
+    gathering B and C from those rows afterwards, the way the compiled kernel does."""
+    normals = lattice.deflected_normals(np.zeros(lattice.n_controls))
+
+    def no_rows(*args):
+        raise AssertionError("the rows A[P, :] were computed")
+
+    with monkeypatch.context() as m:
+        m.setattr(aero.influence, "_primary_rows", no_rows)
+        chunked = mirror_influence(lattice, normals, compiled=False, max_bytes=4000)
+    monkeypatch.setattr(aero.influence, "_numpy_halves", lambda *args: None)
+    gathered = mirror_influence(lattice, normals, compiled=False)
+    for a, b in zip(chunked, gathered, strict=True):
+        np.testing.assert_array_equal(a, b)
 
 
 @pytest.mark.parametrize("compiled", [False, True])

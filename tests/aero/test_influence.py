@@ -18,7 +18,13 @@ import pytest
 import aero.influence
 from aero.aircraft import load_aircraft
 from aero.geometry import Aircraft, Section, Surface
-from aero.influence import induced_velocities, influence_matrix, use_compiled
+from aero.influence import (
+    control_rows,
+    induced_velocities,
+    influence_matrix,
+    mirror_closed,
+    use_compiled,
+)
 from aero.lattice import build_lattice
 from aero.solver import _linearise_cached, compute_coefficients, linearise, solve
 from aero.vortex import segment_velocity, semi_infinite_velocity
@@ -91,6 +97,30 @@ def test_induced_velocities_equal_the_sum_of_single_filaments(lattices, name, st
     ref = np.einsum("ijc,jk->ikc", reference_velocity(lat, lat.control_points[rows]), g)
     v = induced_velocities(lat, g, at="control_points", rows=rows, structured=structured)
     np.testing.assert_allclose(v, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
+
+
+def test_flap_rows_with_their_mirror_images_are_evaluated_at_half_of_them(lattices):
+    """The control right-hand sides' pass (the flap control points of duplicated surfaces):
+    the kernel at one of each mirror pair, the other filled by symmetry."""
+    lat = lattices["symmetric"]
+    n, mi = lat.n_panels, lat.mirror_index
+    rows = np.unique(np.concatenate([r for r, _ in control_rows(lat)]))
+    assert mirror_closed(lat, rows)
+    assert not mirror_closed(lat, rows[mi[rows] > rows])  # one side of each pair only
+    assert not mirror_closed(lat, np.concatenate((rows, rows[:1])))  # a panel twice
+    assert not mirror_closed(lattices["with fin"], np.arange(lattices["with fin"].n_panels))
+    g = np.random.default_rng(11).normal(size=(n, 3))
+    ref = np.einsum("ijc,jk->ikc", reference_velocity(lat, lat.control_points[rows]), g)
+    done = {True: [], False: []}
+    for symmetric in (True, False):
+        v = induced_velocities(
+            lat, g, at="control_points", rows=rows, symmetric=symmetric,
+            progress=done[symmetric].append,
+        )  # fmt: skip
+        # round-off of sums over n terms of size ~max|ref|: 1e-12 of the largest
+        np.testing.assert_allclose(v, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
+    assert sum(done[False]) == rows.size * n
+    assert sum(done[True]) == rows.size // 2 * n  # the kernel at half the targets
 
 
 def wing_and_tail_on_its_legs(z_tail: float) -> Aircraft:
