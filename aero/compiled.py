@@ -56,8 +56,6 @@ APP_NAME = "windshear"
 KERNEL_MODULES: tuple[str, ...] = (
     "aero/strip_kernel.py",
     "lateral/mode_kernel.py",
-    "studies/pathstability/jacobians.py",
-    "studies/pathstability/paired.py",
     "studies/simulation/kernel.py",
 )
 #: The folder that holds the packages (``aero``, ``lateral``, ``studies``).

@@ -16,25 +16,21 @@ together):
   columns by central differences of :func:`lateral.rigid_body.state_derivative`;
 * ``"fast"``: central differences of the compiled rigid-body derivative
   (:func:`studies.simulation.kernel.plant_derivative`, which a test holds equal to
-  :func:`lateral.rigid_body.state_derivative`) in one compiled loop over the samples:
-  steps of :data:`FD_STEP` times V for the velocities and :data:`FD_STEP` rad or rad/s for
-  the rest (truncation ``h^2 f'''/6`` and rounding ``eps |f|/h`` both about 1e-10
-  relative).
+  :func:`lateral.rigid_body.state_derivative`), each column two calls of the compiled
+  batch :func:`studies.simulation.kernel.plant_derivatives` on all samples (which the
+  paired flights call too): steps of :data:`FD_STEP` times V for the velocities and
+  :data:`FD_STEP` rad or rad/s for the rest (truncation ``h^2 f'''/6`` and rounding
+  ``eps |f|/h`` both about 1e-10 relative).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from aero.compiled import compile_kernel
+from aero.compiled import prepare
 from aero.errors import StudyError
 from lateral.rigid_body import RigidBody, WindSample
-from studies.simulation.kernel import pack_body, plant_derivative
-
-#: Compiled per argument types at the first call, kept in the project's per-user cache
-#: (aero.compiled); plain Python (slow, the same) where numba is absent.
-_jit = compile_kernel()
-
+from studies.simulation.kernel import pack_body, plant_derivatives
 
 #: Relative step of the central differences of the motion states [-] (module docstring).
 FD_STEP = 1e-5
@@ -44,36 +40,33 @@ POSITION_STEP = 0.1
 ENGINES = ("fast", "reference")
 
 
-@_jit
-def _fd_loop(X, U, W, G, R, w_d, g_d, r_d, steps, h_pos, positions, aero, shear_c, shear_d,
-             controls, body):  # fmt: skip
-    """(n, 12, 12) central differences of the rigid-body derivative at each sample; the
-    position columns from the displaced wind samples ``w_d`` (n, 3, 2, 3), ``g_d``
-    (n, 3, 2, 3, 3), ``r_d`` (n, 3, 2, 3) (axis 1: the coordinate, axis 2: +h, -h), or
-    zero without ``positions`` (no field: nothing depends on the position)."""
-    n = X.shape[0]
-    A = np.zeros((n, 12, 12))
-    for k in range(n):
-        if positions:
-            for j in range(3):
-                fp = plant_derivative(X[k], U[k], w_d[k, j, 0], g_d[k, j, 0], r_d[k, j, 0],
-                                      aero, shear_c, shear_d, controls, body)  # fmt: skip
-                fm = plant_derivative(X[k], U[k], w_d[k, j, 1], g_d[k, j, 1], r_d[k, j, 1],
-                                      aero, shear_c, shear_d, controls, body)  # fmt: skip
-                for i in range(12):
-                    A[k, i, j] = (fp[i] - fm[i]) / (2.0 * h_pos)
-        x = X[k].copy()
-        for j in range(3, 12):
-            h = steps[k, j - 3]
-            x[j] = X[k, j] + h
-            fp = plant_derivative(x, U[k], W[k], G[k], R[k], aero, shear_c, shear_d,
-                                  controls, body)  # fmt: skip
-            x[j] = X[k, j] - h
-            fm = plant_derivative(x, U[k], W[k], G[k], R[k], aero, shear_c, shear_d,
-                                  controls, body)  # fmt: skip
-            x[j] = X[k, j]
-            for i in range(12):
-                A[k, i, j] = (fp[i] - fm[i]) / (2.0 * h)
+def _central_differences(X, U, center, displaced, steps, positions: bool, packed):
+    """(n, 12, 12) central differences of the rigid-body derivative at each sample: the
+    motion-state columns from ``X`` displaced by ``steps`` (n, 9) in the wind ``center``
+    (W, G, R); the position columns from the displaced wind samples ``displaced`` (w_d
+    (n, 3, 2, 3), g_d (n, 3, 2, 3, 3), r_d (n, 3, 2, 3); axis 1: the coordinate, axis 2:
+    +h, -h), or zero without ``positions`` (no field: nothing depends on the position).
+    Each column is two calls of :func:`plant_derivatives` on all samples at once."""
+
+    def f(states, wind):
+        parts = (states, U, *wind)
+        return plant_derivatives(*(np.ascontiguousarray(a) for a in parts), *packed)
+
+    prepare(plant_derivatives)  # (from the cache, or compiled, once per process)
+    A = np.zeros((X.shape[0], 12, 12))
+    if positions:
+        for j in range(3):
+            plus, minus = ([d[:, j, s] for d in displaced] for s in (0, 1))
+            A[:, :, j] = (f(X, plus) - f(X, minus)) / (2.0 * POSITION_STEP)
+    x = X.copy()
+    for j in range(3, 12):
+        h = steps[:, j - 3]
+        x[:, j] = X[:, j] + h
+        fp = f(x, center)
+        x[:, j] = X[:, j] - h
+        fm = f(x, center)
+        x[:, j] = X[:, j]
+        A[:, :, j] = (fp - fm) / (2.0 * h)[:, None]
     return A
 
 
@@ -162,5 +155,4 @@ def jacobians_along(
     speed = np.linalg.norm(X[:, 3:6], axis=1)
     steps = np.full((n, 9), FD_STEP)
     steps[:, 0:3] *= speed[:, None]
-    arrays = [np.ascontiguousarray(a) for a in (*center, *displaced)]
-    return _fd_loop(X, U, *arrays, steps, POSITION_STEP, field is not None, *pack_body(body))
+    return _central_differences(X, U, center, displaced, steps, field is not None, pack_body(body))

@@ -27,11 +27,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aero.compiled import prepare
 from aero.errors import StudyError, WindshearError
-from studies.pathstability.jacobians import _jit
 from studies.simulation.approach import ALPHA_RANGE, BETA_LIMIT
 from studies.simulation.integrate import AIRSPEED_RANGE
-from studies.simulation.kernel import pack_body, plant_derivative
+from studies.simulation.kernel import pack_body, plant_derivatives
 
 #: The lateral states perturbed, as indices of the rigid-body state (v, p, r, phi, psi).
 PERTURBED = (4, 6, 8, 9, 11)
@@ -48,16 +48,6 @@ def perturbation_sizes(epsilon_deg: float, airspeed: float) -> np.ndarray:
         raise StudyError(f"perturbation must be > 0 deg, got {epsilon_deg!r} deg")
     e = math.radians(epsilon_deg)
     return np.array([airspeed * math.sin(e), e, e, e, e])
-
-
-@_jit
-def _derivatives(X, U, vel, grad, rate, aero, shear_c, shear_d, controls, body):
-    """(m, 12) rigid-body derivatives of m states (one wind sample and input row each)."""
-    out = np.empty_like(X)
-    for i in range(X.shape[0]):
-        out[i] = plant_derivative(X[i], U[i], vel[i], grad[i], rate[i], aero, shear_c,
-                                  shear_d, controls, body)  # fmt: skip
-    return out
 
 
 @dataclass(frozen=True)
@@ -119,6 +109,7 @@ class _Flights:
     def __init__(self, approach, body, inputs, starts, dt):
         self.wind, self.t_off = approach.wind, approach.time_offset
         self.packed = pack_body(body)
+        prepare(plant_derivatives)  # (from the cache, or compiled, once per process)
         self.inputs = np.ascontiguousarray(inputs, dtype=float)
         self.dt = dt
         self.k0 = np.repeat(np.asarray(starts, dtype=int), 1 + len(PERTURBED))
@@ -140,7 +131,7 @@ class _Flights:
             rate = np.zeros_like(vel)
         else:
             rate = self.wind.time_derivative(X[live, :3], t[live])
-        out[live] = _derivatives(
+        out[live] = plant_derivatives(
             np.ascontiguousarray(X[live]), np.ascontiguousarray(U[live]),
             np.ascontiguousarray(vel), np.ascontiguousarray(grad), np.ascontiguousarray(rate),
             *self.packed,

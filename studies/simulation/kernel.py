@@ -392,5 +392,34 @@ def rk4_block(z0, dt, n, pos_hat, vel, grad, rate, aero, shear_c, shear_d, contr
     return Z, pos
 
 
+def _batch_signature() -> tuple:
+    """The one signature of :func:`plant_derivatives`: the states, inputs and winds
+    writable C arrays and the rest read-only, so that every row it passes to
+    :func:`plant_derivative` has the types :func:`rk4_block` gives it (one compilation of
+    the derivative for both), or none without numba."""
+    if not HAVE_NUMBA:  # pragma: no cover
+        return ()
+    from numba import types
+
+    def arr(ndim, readonly):
+        return types.Array(types.float64, ndim, "C", readonly=readonly)
+
+    rw, ro = (lambda n: arr(n, False)), (lambda n: arr(n, True))
+    return ((rw(2), rw(2), rw(2), ro(3), ro(2), ro(3), ro(2), ro(2), ro(3), ro(1)),)
+
+
+@compile_kernel(*_batch_signature())
+def plant_derivatives(X, U, vel, grad, rate, aero, shear_c, shear_d, controls, body):
+    """(m, 12) rigid-body derivatives of m states (one wind sample and input row each):
+    :func:`plant_derivative` row by row. The path-stability check's one compiled loop (its
+    central differences and its paired flights), prepared with :func:`rk4_block` in one
+    process so that the derivative is compiled once for both (issue 25)."""
+    out = np.empty_like(X)
+    for i in range(X.shape[0]):
+        out[i] = plant_derivative(X[i], U[i], vel[i], grad[i], rate[i], aero, shear_c,
+                                  shear_d, controls, body)  # fmt: skip
+    return out
+
+
 #: The kernels of this module with signatures, for :func:`aero.compiled.prepare`.
-KERNELS = (rk4_block,)
+KERNELS = (rk4_block, plant_derivatives)
