@@ -576,10 +576,11 @@ def build_lattice(
     """
     space_override = _check_overrides(aircraft, n_chord, n_span, spacing)
     _check_panel_count(aircraft, n_chord, n_span)
-    acc = _Strips()
-    for s_idx, surf in enumerate(aircraft.surfaces):
-        _surface_strips(acc, s_idx, surf, n_chord, n_span, space_override, aircraft.control_names)
-    return _assemble(acc, aircraft)
+    names = aircraft.control_names
+    surfaces = [
+        _surface_panels(surf, n_chord, n_span, space_override, names) for surf in aircraft.surfaces
+    ]
+    return _assemble(surfaces, aircraft)
 
 
 _X_HAT = np.array([1.0, 0.0, 0.0])
@@ -599,47 +600,6 @@ def _check_overrides(aircraft, n_chord, n_span, spacing):
     if spacing not in SPACING_CODES:
         raise GeometryError(f"spacing must be one of {', '.join(SPACING_CODES)}, got {spacing!r}")
     return SPACING_CODES[spacing]
-
-
-class _Strips:
-    """The panels and strips of a lattice as they are laid out (geometry axes): lists of
-    per-strip arrays, and the (first panel, first panel of its mirror image, panels per
-    strip) of every mirrored strip."""
-
-    PANEL_KEYS = ("corners", "a", "b", "cp", "normal", "area", "surf", "strip", "hinge", "gain")
-    STRIP_KEYS = ("centre", "chord", "width", "n0", "span")
-
-    def __init__(self):
-        self.panels = {k: [] for k in self.PANEL_KEYS}
-        self.strips = {k: [] for k in self.STRIP_KEYS}
-        self.pairs = []
-        self.count = 0  # panels added so far
-
-    def add(self, corners, a, b, cp, normal, hinge, gain, surf, s_center, chord, width, n0, span):
-        """Append one strip's panels; the index of its first panel."""
-        panels, strips = self.panels, self.strips
-        strip_id = len(strips["chord"])
-        m = a.shape[0]
-        start = self.count
-        self.count += m
-        panels["corners"].append(corners)
-        panels["a"].append(a)
-        panels["b"].append(b)
-        panels["cp"].append(cp)
-        panels["normal"].append(normal)
-        d1 = corners[:, 2] - corners[:, 0]
-        d2 = corners[:, 3] - corners[:, 1]
-        panels["area"].append(0.5 * np.linalg.norm(np.cross(d1, d2), axis=1))
-        panels["surf"].append(np.full(m, surf))
-        panels["strip"].append(np.full(m, strip_id))
-        panels["hinge"].append(hinge)
-        panels["gain"].append(gain)
-        strips["centre"].append(s_center)
-        strips["chord"].append(chord)
-        strips["width"].append(width)
-        strips["n0"].append(n0)
-        strips["span"].append(span)
-        return start
 
 
 def _interval_axes(surf, i):
@@ -663,21 +623,106 @@ def _interval_axes(surf, i):
     return le0, d, span_vec, s_hat, n0
 
 
-def _strip_controls(spans, secs, i, tm, x_cp, names, nc):
-    """Hinge axes (n_controls, nc, 3), gains (n_controls, nc) and mirror signs of the
-    panels of the strip at ``tm`` of interval ``i``."""
+@dataclass(frozen=True)
+class _SurfacePanels:
+    """The panels and strips of one surface and its mirror image as laid out (geometry
+    axes), strip by strip (each strip followed by its mirror image): the arrays of
+    :class:`Lattice` before the change of axes. Internal: built only by
+    :func:`_surface_panels`, which fixes the shapes, so nothing is validated here.
+
+    Attributes
+    ----------
+    corners, a, b, cp, normal : (m, 4, 3), (m, 3) arrays: panels
+    hinge, gain : (n_controls, m, 3), (n_controls, m) arrays
+    centre, chord, width, n0, span : (k, 3), (k,), (k,), (k, 3), (k, 3) arrays: strips
+    mirror : (m,) int array
+        Index within the surface of each panel's mirror image (-1 for none).
+    """
+
+    corners: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    cp: np.ndarray
+    normal: np.ndarray
+    hinge: np.ndarray
+    gain: np.ndarray
+    centre: np.ndarray
+    chord: np.ndarray
+    width: np.ndarray
+    n0: np.ndarray
+    span: np.ndarray
+    mirror: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Strips:
+    """The spanwise strips of one surface (without its mirror image), each described by
+    the section interval it lies in and its edges' fractions of that interval, with that
+    interval's axes (see :func:`_interval_axes`) gathered per strip.
+
+    Attributes
+    ----------
+    interval : (k,) int array
+        Index i of the interval (sections i, i + 1) of each strip.
+    t0, t1, tm : (k,) arrays
+        Fractions of the interval at the strip's first edge, second edge and middle.
+    le0, d, s_hat, n0 : (k, 3) arrays
+        The interval's first leading edge [m], leading-edge step [m], unit spanwise axis
+        and untwisted normal.
+    width : (k,) array [m]
+        Strip width normal to x.
+    """
+
+    interval: np.ndarray
+    t0: np.ndarray
+    t1: np.ndarray
+    tm: np.ndarray
+    le0: np.ndarray
+    d: np.ndarray
+    s_hat: np.ndarray
+    n0: np.ndarray
+    width: np.ndarray
+
+    @staticmethod
+    def of(surf: Surface, nodes: list[np.ndarray]) -> _Strips:
+        """The strips of ``surf`` between the spanwise ``nodes`` of each interval."""
+        axes = [_interval_axes(surf, i) for i in range(len(nodes))]
+        sizes = [t.size - 1 for t in nodes]
+        interval = np.repeat(np.arange(len(nodes)), sizes)
+        t0 = np.concatenate([t[:-1] for t in nodes])
+        t1 = np.concatenate([t[1:] for t in nodes])
+        span_length = np.array([float(np.linalg.norm(ax[2])) for ax in axes])
+        le0, d, s_hat, n0 = (np.array([ax[k] for ax in axes])[interval] for k in (0, 1, 3, 4))
+        return _Strips(
+            interval=interval,
+            t0=t0,
+            t1=t1,
+            tm=0.5 * (t0 + t1),
+            le0=le0,
+            d=d,
+            s_hat=s_hat,
+            n0=n0,
+            width=span_length[interval] * (t1 - t0),
+        )
+
+
+def _strip_controls(spans, secs, strips: _Strips, x_cp, names):
+    """Hinge axes (n_controls, k, nc, 3), gains (n_controls, k, nc) and mirror signs
+    (n_controls, k) of the panels of every strip of one surface (chord fractions ``x_cp``
+    of their control points)."""
     x_hat = _X_HAT
-    hinge = np.zeros((len(names), nc, 3))
-    gain = np.zeros((len(names), nc))
-    sign_dup = np.ones((len(names), 1))
+    k_strips, nc = strips.tm.size, x_cp.size
+    hinge = np.zeros((len(names), k_strips, nc, 3))
+    gain = np.zeros((len(names), k_strips, nc))
+    sign_dup = np.ones((len(names), k_strips))
+    iv = strips.interval
     for first, end, c0, c1 in spans:
-        if not first <= i < end:
-            continue
+        inside = (first <= iv) & (iv < end)
         se = secs[end]
-        # position of this strip's centre within the control's span [0, 1]
-        tau = (i + tm - first) / (end - first)
+        # position of each strip's centre within the control's span [0, 1]
+        tau = (iv + strips.tm - first) / (end - first)
         x_h = c0.x_hinge + tau * (c1.x_hinge - c0.x_hinge)
-        on = x_cp > x_h
+        on = (x_cp > x_h[:, None]) & inside[:, None]
         hv = np.array(c0.hinge_vector)
         if not np.any(hv):
             hv = (se.leading_edge + c1.x_hinge * se.chord * x_hat) - (
@@ -687,38 +732,47 @@ def _strip_controls(spans, secs, i, tm, x_cp, names, nc):
         k = names.index(c0.name)
         hinge[k, on] = hv
         gain[k, on] = c0.gain
-        sign_dup[k] = c0.sign_duplicate
+        sign_dup[k, inside] = c0.sign_duplicate
     return hinge, gain, sign_dup
 
 
-def _strip_panels(s0, s1, le0, d, t0, t1, f_chord, x_bound, x_cp, n0):
-    """Corners, bound-vortex ends, control points and normals of one strip's panels, its
-    centre (quarter chord) and mid chord."""
+def _strip_panels(secs, strips: _Strips, f_chord, x_bound, x_cp):
+    """Corners (k, nc, 4, 3), bound-vortex ends, control points and normals (k, nc, 3) of
+    every strip's panels, the strips' centres (quarter chord, (k, 3)) and mid chords."""
     x_hat = _X_HAT
-    tm = 0.5 * (t0 + t1)
-    pa = le0 + t0 * d
-    pb = le0 + t1 * d
-    pm = le0 + tm * d
-    ca = s0.chord + t0 * (s1.chord - s0.chord)
-    cb = s0.chord + t1 * (s1.chord - s0.chord)
-    cm = s0.chord + tm * (s1.chord - s0.chord)
-    inc = s0.incidence + tm * (s1.incidence - s0.incidence)
-    slope = (1.0 - tm) * naca4_camber_slope(s0.naca, x_cp) + tm * naca4_camber_slope(s1.naca, x_cp)
-    theta = inc - np.arctan(slope)
-    normal = np.cos(theta)[:, None] * n0 + np.sin(theta)[:, None] * x_hat
-    a = pa + np.outer(x_bound * ca, x_hat)
-    b = pb + np.outer(x_bound * cb, x_hat)
-    cp = pm + np.outer(x_cp * cm, x_hat)
+    iv, t0, t1, tm = strips.interval, strips.t0, strips.t1, strips.tm
+    chord = np.array([s.chord for s in secs])
+    incidence = np.array([s.incidence for s in secs])
+    d_chord = np.diff(chord)[iv]  # s1.chord - s0.chord of each strip's interval
+    d_inc = np.diff(incidence)[iv]
+    slopes = np.array([naca4_camber_slope(s.naca, x_cp) for s in secs])
+    pa = strips.le0 + t0[:, None] * strips.d
+    pb = strips.le0 + t1[:, None] * strips.d
+    pm = strips.le0 + tm[:, None] * strips.d
+    ca = chord[iv] + t0 * d_chord
+    cb = chord[iv] + t1 * d_chord
+    cm = chord[iv] + tm * d_chord
+    inc = incidence[iv] + tm * d_inc
+    slope = (1.0 - tm)[:, None] * slopes[iv] + tm[:, None] * slopes[iv + 1]
+    theta = inc[:, None] - np.arctan(slope)
+    normal = np.cos(theta)[..., None] * strips.n0[:, None] + np.sin(theta)[..., None] * x_hat
+
+    def along_chord(p, fraction, c):
+        return p[:, None] + (fraction * c[:, None])[..., None] * x_hat
+
     corners = np.stack(
         (
-            pa + np.outer(f_chord[:-1] * ca, x_hat),
-            pb + np.outer(f_chord[:-1] * cb, x_hat),
-            pb + np.outer(f_chord[1:] * cb, x_hat),
-            pa + np.outer(f_chord[1:] * ca, x_hat),
+            along_chord(pa, f_chord[:-1], ca),
+            along_chord(pb, f_chord[:-1], cb),
+            along_chord(pb, f_chord[1:], cb),
+            along_chord(pa, f_chord[1:], ca),
         ),
-        axis=1,
+        axis=2,
     )
-    centre = pm + 0.25 * cm * x_hat
+    a = along_chord(pa, x_bound, ca)
+    b = along_chord(pb, x_bound, cb)
+    cp = along_chord(pm, x_cp, cm)
+    centre = pm + (0.25 * cm)[:, None] * x_hat
     return corners, a, b, cp, normal, centre, cm
 
 
@@ -729,56 +783,75 @@ def _mirror(p, y2):
     return q
 
 
-def _surface_strips(acc, s_idx, surf, n_chord, n_span, space_override, names):
-    """Lay out every strip of one surface (and of its mirror image) into ``acc``."""
+def _surface_panels(surf, n_chord, n_span, space_override, names) -> _SurfacePanels:
+    """Lay out every strip of one surface (and of its mirror image)."""
     nc = int(n_chord) if n_chord is not None else surf.n_chord
     f_chord = spacing_fractions(nc, surf.c_space)
     x_bound = f_chord[:-1] + 0.25 * np.diff(f_chord)
     x_cp = f_chord[:-1] + 0.75 * np.diff(f_chord)
     secs = surf.sections
-    nodes = _surface_nodes(surf, n_span, space_override)
-    spans = _control_spans(surf)
-    for i in range(len(secs) - 1):
-        le0, d, span_vec, s_hat, n0 = _interval_axes(surf, i)
-        t = nodes[i]
-        for j in range(t.size - 1):
-            t0, t1 = t[j], t[j + 1]
-            tm = 0.5 * (t0 + t1)
-            corners, a, b, cp, normal, centre, cm = _strip_panels(
-                secs[i], secs[i + 1], le0, d, t0, t1, f_chord, x_bound, x_cp, n0
-            )
-            hinge, gain, sign_dup = _strip_controls(spans, secs, i, tm, x_cp, names, nc)
-            width = float(np.linalg.norm(span_vec)) * (t1 - t0)
-            first = acc.add(
-                corners, a, b, cp, normal, hinge, gain, s_idx, centre, cm, width, n0, s_hat
-            )
-            if surf.y_duplicate is None:
-                continue
-            y2 = 2.0 * surf.y_duplicate
-            second = acc.add(
-                _mirror(corners[:, [1, 0, 3, 2]], y2),
-                _mirror(b, y2),
-                _mirror(a, y2),
-                _mirror(cp, y2),
-                normal * _MIRROR,
-                -hinge * _MIRROR,
-                gain * sign_dup,
-                s_idx,
-                _mirror(centre, y2),
-                cm,
-                width,
-                n0 * _MIRROR,
-                -s_hat * _MIRROR,
-            )
-            acc.pairs.append((first, second, nc))
+    strips = _Strips.of(surf, _surface_nodes(surf, n_span, space_override))
+    corners, a, b, cp, normal, centre, cm = _strip_panels(secs, strips, f_chord, x_bound, x_cp)
+    hinge, gain, sign_dup = _strip_controls(_control_spans(surf), secs, strips, x_cp, names)
+    panels = {"corners": corners, "a": a, "b": b, "cp": cp, "normal": normal}
+    controls = {"hinge": hinge, "gain": gain}
+    per_strip = {"centre": centre, "chord": cm, "width": strips.width}
+    per_strip.update(n0=strips.n0, span=strips.s_hat)
+    k = strips.tm.size
+    if surf.y_duplicate is None:
+        mirror = np.full(k * nc, -1, dtype=np.int64)
+    else:
+        _add_mirror_images(panels, controls, per_strip, sign_dup, 2.0 * surf.y_duplicate)
+        # panel j of strip 2 i (original) and of strip 2 i + 1 (its image) pair up
+        mirror = np.arange(2 * k * nc).reshape(k, 2, nc)[:, ::-1].reshape(-1)
+    flat = {key: v.reshape((-1,) + v.shape[2:]) for key, v in panels.items()}
+    m = flat["a"].shape[0]
+    flat.update({key: v.reshape(v.shape[:1] + (m,) + v.shape[3:]) for key, v in controls.items()})
+    return _SurfacePanels(**flat, **per_strip, mirror=mirror)
 
 
-def _assemble(acc, aircraft) -> Lattice:
-    """The :class:`Lattice` of the laid-out strips, in body axes about r_ref, checked for
+def _add_mirror_images(panels, controls, per_strip, sign_dup, y2):
+    """Follow every strip of ``panels``, ``controls`` and ``per_strip`` (dicts of arrays,
+    strips along the first axis, after the control axis for ``controls``) by its mirror
+    image in the plane y = y2 / 2, in place."""
+    corners, a, b = panels["corners"], panels["a"], panels["b"]
+    images = {
+        "corners": _mirror(corners[:, :, [1, 0, 3, 2]], y2),
+        "a": _mirror(b, y2),
+        "b": _mirror(a, y2),
+        "cp": _mirror(panels["cp"], y2),
+        "normal": panels["normal"] * _MIRROR,
+    }
+    for key, image in images.items():
+        panels[key] = np.stack((panels[key], image), axis=1).reshape((-1,) + image.shape[1:])
+    for key, image in (
+        ("hinge", -controls["hinge"] * _MIRROR),
+        ("gain", controls["gain"] * sign_dup[..., None]),
+    ):
+        pair = np.stack((controls[key], image), axis=2)
+        controls[key] = pair.reshape(image.shape[:1] + (2 * image.shape[1],) + image.shape[2:])
+    for key, image in (
+        ("centre", _mirror(per_strip["centre"], y2)),
+        ("chord", per_strip["chord"]),
+        ("width", per_strip["width"]),
+        ("n0", per_strip["n0"] * _MIRROR),
+        ("span", -per_strip["span"] * _MIRROR),
+    ):
+        per_strip[key] = np.stack((per_strip[key], image), axis=1).reshape((-1,) + image.shape[1:])
+
+
+def _panel_areas(corners: np.ndarray) -> np.ndarray:
+    """Areas of flat quadrilateral panels: half the norm of the diagonals' cross product."""
+    d1 = corners[:, 2] - corners[:, 0]
+    d2 = corners[:, 3] - corners[:, 1]
+    return 0.5 * np.linalg.norm(np.cross(d1, d2), axis=1)
+
+
+def _assemble(surfaces: list[_SurfacePanels], aircraft) -> Lattice:
+    """The :class:`Lattice` of the laid-out surfaces, in body axes about r_ref, checked for
     overlapping surfaces and controls past their surface."""
     names = aircraft.control_names
     r_ref = aircraft.r_ref
-    panels, strips = acc.panels, acc.strips
 
     def body(points):
         return (np.asarray(points) - r_ref) @ BODY_FROM_GEOMETRY
@@ -786,39 +859,47 @@ def _assemble(acc, aircraft) -> Lattice:
     def body_vec(vecs):
         return np.asarray(vecs) @ BODY_FROM_GEOMETRY
 
-    cat = np.concatenate
-    hinges = cat(panels["hinge"], axis=1) if names else np.zeros((0, 0, 3))
-    gains = cat(panels["gain"], axis=1) if names else np.zeros((0, 0))
-    n_total = sum(a.shape[0] for a in panels["a"])
-    if not names:
-        hinges = np.zeros((0, n_total, 3))
-        gains = np.zeros((0, n_total))
-    mirror_index = np.full(n_total, -1, dtype=np.int64)
-    for first, second, m in acc.pairs:
-        mirror_index[first : first + m] = np.arange(second, second + m)
-        mirror_index[second : second + m] = np.arange(first, first + m)
-    _check_overlaps(body(cat(panels["cp"])), cat(panels["surf"]), aircraft)
+    def cat(key, axis=0):
+        return np.concatenate([getattr(s, key) for s in surfaces], axis=axis)
+
+    counts = [s.a.shape[0] for s in surfaces]
+    n_total = sum(counts)
+    hinges = cat("hinge", axis=1) if names else np.zeros((0, n_total, 3))
+    gains = cat("gain", axis=1) if names else np.zeros((0, n_total))
+    starts = np.cumsum([0] + counts[:-1])
+    mirror_index = np.concatenate(
+        [
+            np.where(s.mirror >= 0, s.mirror + start, -1)
+            for s, start in zip(surfaces, starts, strict=True)
+        ]
+    )
+    surface_index = np.repeat(np.arange(len(surfaces)), counts)
+    per_strip = [s.a.shape[0] // s.chord.shape[0] for s in surfaces]
+    strip_counts = [s.chord.shape[0] for s in surfaces]
+    strip_index = np.repeat(np.arange(sum(strip_counts)), np.repeat(per_strip, strip_counts))
+    corners = cat("corners")
+    _check_overlaps(body(cat("cp")), surface_index, aircraft)
     _check_control_extent(gains, names, aircraft)
     planes = {s.y_duplicate for s in aircraft.surfaces}
     mirror_plane = None
     if None not in planes and len(planes) == 1:
         mirror_plane = planes.pop() - float(r_ref[1])
     return Lattice(
-        corners=body(cat(panels["corners"])),
-        bound_a=body(cat(panels["a"])),
-        bound_b=body(cat(panels["b"])),
-        control_points=body(cat(panels["cp"])),
-        normals=body_vec(cat(panels["normal"])),
+        corners=body(corners),
+        bound_a=body(cat("a")),
+        bound_b=body(cat("b")),
+        control_points=body(cat("cp")),
+        normals=body_vec(cat("normal")),
         control_hinges=body_vec(hinges),
         control_gains=gains,
-        areas=cat(panels["area"]),
-        surface_index=cat(panels["surf"]),
-        strip_index=cat(panels["strip"]),
-        strip_centres=body(np.array(strips["centre"])),
-        strip_chords=np.array(strips["chord"]),
-        strip_widths=np.array(strips["width"]),
-        strip_normals=body_vec(np.array(strips["n0"])),
-        strip_span_axes=body_vec(np.array(strips["span"])),
+        areas=_panel_areas(corners),
+        surface_index=surface_index,
+        strip_index=strip_index,
+        strip_centres=body(cat("centre")),
+        strip_chords=cat("chord"),
+        strip_widths=cat("width"),
+        strip_normals=body_vec(cat("n0")),
+        strip_span_axes=body_vec(cat("span")),
         control_names=names,
         surface_names=tuple(s.name for s in aircraft.surfaces),
         reference=Reference(
