@@ -14,7 +14,8 @@ versions then build, in the same process:
 * every AVL text written inline in ``tests/`` (string literals with a ``SURFACE`` keyword,
   alone or after the header of ``tests/aero/test_avl.py``) that parses;
 * the wings of ``tests/aero/conftest.py`` (with and without aileron, swept, with dihedral,
-  the wing-tail with and without its fin);
+  the wing-tail with and without its fin), and two airplanes the overlap check refuses (the
+  twin-jet with a copy of its wing, a wing across its own YDUPLICATE plane);
 * ``--random`` random airplanes (seeded): 1-3 surfaces of 2-5 sections, wings and fins,
   with and without YDUPLICATE (at y = 0 and off it), NACA camber and incidence per
   section, fractional spacings, per-section or whole-surface n_span, and controls with
@@ -133,6 +134,26 @@ def _conftest_cases():
     yield "conftest swept", module.tapered_wing(sweep_le=0.5, dihedral=0.1, s_space=-2.0)
     yield "conftest wing_tail", module.wing_tail()
     yield "conftest wing_tail fin", module.wing_tail(fin=True)
+
+
+def _overlap_cases():
+    """(label, aircraft) of airplanes whose panels coincide (refused by the overlap check):
+    the twin-jet with its wing twice, and a wing across its own YDUPLICATE plane."""
+    twin = load_aircraft("twin-jet")
+    copy = dataclasses.replace(twin.surfaces[0], name="wing copy")
+    yield (
+        "overlap wing twice",
+        dataclasses.replace(twin, surfaces=(*twin.surfaces, copy)),
+    )
+    across = Surface(
+        name="across",
+        sections=(Section([0.0, -2.0, 0.0], 1.0), Section([0.0, 2.0, 0.0], 1.0)),
+        n_chord=2,
+        n_span=4,
+        s_space=0.0,
+        y_duplicate=0.0,
+    )
+    yield "overlap across its mirror plane", Aircraft("across", (across,), 4.0, 1.0, 4.0)
 
 
 def _random_controls(rng, names):
@@ -277,7 +298,7 @@ def all_cases(n_random):
             for spacing in SPACINGS:
                 kw = {"n_chord": n_chord, "n_span": n_span, "spacing": spacing}
                 yield f"{label} {n_chord}x{n_span} {spacing}", ac, kw
-    for label, ac in [*_inline_cases(), *_conftest_cases()]:
+    for label, ac in [*_inline_cases(), *_conftest_cases(), *_overlap_cases()]:
         for spacing in SPACINGS:
             yield f"{label} {spacing}", ac, {"spacing": spacing}
     for label, ac in _random_cases(n_random):
