@@ -22,7 +22,9 @@ of :data:`KERNELS` loads it from the on-disk cache or compiles it, with the func
 calls (the simulation does so before its first block). The named steps of
 :func:`plant_derivative` (attitude matrix, coefficients, force, translation, rotation) are
 inlined into it by numba (``inline="always"``): as separate calls they made the 60-s run
-about 4 % slower and the first compilation about 15 % longer. The code is scalar loops on
+about 4 % slower and the first compilation about 15 % longer. :func:`loop_derivative` is
+inlined into :func:`rk4_block` the same way: a first compilation of the block cost 5.1 s
+of CPU with it as a call and 4.6 s inlined (issue 25). The code is scalar loops on
 purpose: no array expressions (``z + c * k``, slices assigned) and no matrix product (``@``), whose
 typing in numba made the first compilation cost about twice as much CPU (15 s against 8 s
 on a loaded 2-core machine); every operation is the same, in the same order, so the
@@ -247,7 +249,7 @@ def pack_body(body) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.
     )
 
 
-@compile_kernel()
+@compile_kernel(inline="always")
 def loop_derivative(z, vel, grad, rate, aero, shear_c, shear_d, controls, body, fcs, gain, idx):
     """(18,) closed-loop derivative of the extended state (see
     :meth:`studies.simulation.integrate.ClosedLoop.derivative`).
