@@ -418,8 +418,10 @@ def plant_derivatives(X, U, vel, grad, rate, aero, shear_c, shear_d, controls, b
     process so that the derivative is compiled once for both (issue 25)."""
     out = np.empty_like(X)
     for i in range(X.shape[0]):
-        out[i] = plant_derivative(X[i], U[i], vel[i], grad[i], rate[i], aero, shear_c,
-                                  shear_d, controls, body)  # fmt: skip
+        d = plant_derivative(X[i], U[i], vel[i], grad[i], rate[i], aero, shear_c, shear_d,
+                             controls, body)  # fmt: skip
+        for j in range(12):  # (a scalar loop: an array assignment cost 1 s more to compile)
+            out[i, j] = d[j]
     return out
 
 
