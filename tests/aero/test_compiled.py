@@ -291,3 +291,29 @@ def test_every_module_with_kernels_is_a_kernel_module():
         if p.name != "compiled.py" and _defines_kernels(p, root)
     )
     assert sorted(compiled.KERNEL_MODULES) == found
+
+
+#: In a fresh process with an empty cache (a first run): the RK4 block and the
+#: path-stability batch prepared, then the signatures the derivative was compiled for.
+_ONE_DERIVATIVE = """
+import studies.simulation.kernel as k
+from aero.compiled import prepare
+assert prepare(*k.KERNELS)
+print(len(k.plant_derivative.signatures))
+"""
+
+
+@needs_numba
+@pytest.mark.slow
+def test_the_rk4_block_and_the_batch_derivative_share_one_compiled_derivative(tmp_path):
+    """Both kernels call ``plant_derivative`` with the same argument types, so a first run
+    compiles it once (issue 25: the path-stability loops passed writable arrays where the
+    block passes read-only ones, and the derivative was compiled a second time). About 5 s
+    of CPU: everything is compiled (from the cache the derivative is never compiled on its
+    own, and the count would be 0)."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    out = subprocess.run(
+        [sys.executable, "-c", _ONE_DERIVATIVE], capture_output=True, text=True, check=True,
+        env=env,
+    )  # fmt: skip
+    assert out.stdout.split() == ["1"]
