@@ -30,7 +30,7 @@ import numpy as np
 from aero.compiled import prepare
 from aero.errors import StudyError
 from lateral.rigid_body import RigidBody, WindSample
-from studies.simulation.kernel import pack_body, plant_derivatives
+from studies.simulation.kernel import pack_body, plant_derivatives, writable_c
 
 #: Relative step of the central differences of the motion states [-] (module docstring).
 FD_STEP = 1e-5
@@ -50,7 +50,7 @@ def _central_differences(X, U, center, displaced, steps, positions: bool, packed
 
     def f(states, wind):
         parts = (states, U, *wind)
-        return plant_derivatives(*(np.ascontiguousarray(a) for a in parts), *packed)
+        return plant_derivatives(*(writable_c(a) for a in parts), *packed)
 
     prepare(plant_derivatives)  # (from the cache, or compiled, once per process)
     A = np.zeros((X.shape[0], 12, 12))
@@ -138,7 +138,8 @@ def jacobians_along(
     inputs : (n, n_inputs) controls [rad] and thrust [N] at each sample
     field : aero.windfield.WindField or None (calm: no wind, no gradient terms)
     times : (n,) [s], the field's time at each sample (needed with a field)
-    engine : "fast" (compiled central differences) or "reference" (module docstring)
+    engine : "fast" (central differences of the compiled derivative) or "reference" (module
+        docstring)
     """
     if engine not in ENGINES:
         raise StudyError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")

@@ -31,7 +31,7 @@ from aero.compiled import prepare
 from aero.errors import StudyError, WindshearError
 from studies.simulation.approach import ALPHA_RANGE, BETA_LIMIT
 from studies.simulation.integrate import AIRSPEED_RANGE
-from studies.simulation.kernel import pack_body, plant_derivatives
+from studies.simulation.kernel import pack_body, plant_derivatives, writable_c
 
 #: The lateral states perturbed, as indices of the rigid-body state (v, p, r, phi, psi).
 PERTURBED = (4, 6, 8, 9, 11)
@@ -132,10 +132,8 @@ class _Flights:
         else:
             rate = self.wind.time_derivative(X[live, :3], t[live])
         out[live] = plant_derivatives(
-            np.ascontiguousarray(X[live]), np.ascontiguousarray(U[live]),
-            np.ascontiguousarray(vel), np.ascontiguousarray(grad), np.ascontiguousarray(rate),
-            *self.packed,
-        )  # fmt: skip
+            *(writable_c(a) for a in (X[live], U[live], vel, grad, rate)), *self.packed
+        )
         return out
 
 

@@ -425,5 +425,12 @@ def plant_derivatives(X, U, vel, grad, rate, aero, shear_c, shear_d, controls, b
     return out
 
 
+def writable_c(a) -> np.ndarray:
+    """``a`` as a writable C-contiguous float64 array (a copy only where it is not one):
+    what :func:`plant_derivatives`' declared signature takes for its states, inputs and
+    winds (a read-only array there, such as a frozen result's, is a numba TypeError)."""
+    return np.require(a, dtype=np.float64, requirements=("C", "W"))
+
+
 #: The kernels of this module with signatures, for :func:`aero.compiled.prepare`.
 KERNELS = (rk4_block, plant_derivatives)

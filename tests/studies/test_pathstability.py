@@ -108,6 +108,18 @@ def test_fast_jacobians_equal_the_reference(study, jacobians):
     assert np.abs(ref[:, 3:, :3]).max() > 0.0  # the position columns are not empty here
 
 
+def test_read_only_states_and_inputs_give_the_same_jacobians(study, jacobians):
+    """The frozen results hand out read-only arrays: the compiled batch derivative (one
+    declared signature, writable states) must get copies, not a numba TypeError."""
+    body, U, A = jacobians
+    fl, ap = study.flight, study.approach
+    k = np.arange(2500, 2510)
+    X, u_k = fl.state[k].copy(), U[k].copy()
+    X.flags.writeable = u_k.flags.writeable = False
+    got = jacobians_along(body, X, u_k, field=ap.wind, times=fl.time[k] + ap.time_offset)
+    np.testing.assert_array_equal(got, A[k])  # the same operations on the same numbers
+
+
 def test_json_has_the_fields_the_issue_lists(study):
     doc = study.summary()
     assert doc["n_windows"] == len(doc["windows"]) == 12
