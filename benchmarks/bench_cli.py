@@ -25,6 +25,9 @@ seconds of the child (user + system, ``resource.getrusage``), which the other jo
 shared machine disturb less. With ``--compare DIR`` the other checkout's three jobs run in
 the same rounds, interleaved with this checkout's (the load of a shared machine drifts
 within minutes: timed one after the other, the two halves' baselines differed by 1.6x).
+Before timing, the packages of each checkout are byte-compiled (``compileall``, as ``pip
+install`` does: a checkout used in place, on a machine with ``PYTHONDONTWRITEBYTECODE``
+set, would compile every module from source in every process).
 """
 
 from __future__ import annotations
@@ -60,11 +63,23 @@ BARE_LU = (
     "check_finite=False)"
 )
 #: ``windshear coefficients`` at 2000 panels (``{setup}``: how the kernel is chosen;
-#: ``{more}``: further arguments).
+#: ``{more}``: further arguments), called as the console script calls it (``main()`` with
+#: the arguments in ``sys.argv``: the command's own process, studies.cli.allocator).
 COEFFS = (
     "import sys; {setup}from studies.cli import main; "
-    "sys.exit(main(['coefficients', '--n-chord', '10', '--n-span', '50'{more}]))"
+    "sys.argv = ['windshear', 'coefficients', '--n-chord', '10', '--n-span', '50'{more}]; "
+    "sys.exit(main())"
 )
+
+
+def _byte_compile(tree: Path) -> None:
+    """Write the bytecode of a checkout's packages, as ``pip install`` does (a machine with
+    ``PYTHONDONTWRITEBYTECODE`` set would otherwise compile every module from source in
+    every process, 0.03-0.05 s the bare process does not pay)."""
+    import compileall
+
+    for pkg in ("aero", "lateral", "studies"):
+        compileall.compile_dir(str(tree / pkg), quiet=1)
 
 
 def _user_avl(folder: str) -> str:
@@ -94,6 +109,9 @@ def _coefficient_jobs(py: str, tree: str | None, scratch: str) -> dict:
 def coefficients(py: str, repeat: int, tree: str | None) -> None:
     """Whole-process ``coefficients`` at 2000 panels against a bare LU + solve process; with
     ``tree``, the same jobs of that checkout interleaved round by round (same load)."""
+    _byte_compile(Path(__file__).resolve().parents[1])
+    if tree is not None:
+        _byte_compile(Path(tree).absolute())
     warm_dir = tempfile.mkdtemp(prefix="bench-numba-warm-")
     env_warm = dict(os.environ, NUMBA_CACHE_DIR=warm_dir)
     forced = COEFFS.format(

@@ -181,10 +181,19 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 def main(argv: list[str] | None = None) -> int:
     """Run the ``windshear`` command line; return the exit status.
 
+    ``argv`` None (the ``windshear`` command, ``python -m studies``): the arguments of
+    ``sys.argv``, and the process keeps the memory it frees for reuse
+    (:mod:`studies.cli.allocator`); a list (a program or a test calling the command line):
+    those arguments, and the process's allocator is left as it is.
+
     0 success; 2 an input or usage error (one line on stderr, ``windshear: error: ...``);
     130 interrupted (Ctrl-C: one line, clean-up done by the code that was interrupted).
     """
     try:
+        if argv is None:  # the command's own process: it reuses what it frees
+            from studies.cli.allocator import keep_freed_memory
+
+            keep_freed_memory()
         return _main(sys.argv[1:] if argv is None else list(argv))
     except KeyboardInterrupt:
         print("windshear: interrupted", file=sys.stderr)
@@ -227,10 +236,7 @@ def _main(argv: list[str]) -> int:
         parser.print_help(sys.stderr)
         return 2
     from studies import interrupt
-    from studies.cli.allocator import keep_freed_memory
     from studies.cli.jsonout import collecting_warnings
-
-    keep_freed_memory()  # the command's process reuses what it frees (studies.cli.allocator)
 
     # a Ctrl-C is never lost in a callback (studies.interrupt)
     with warnings.catch_warnings(), collecting_warnings(), interrupt.installed():

@@ -11,9 +11,14 @@ issue 25). :func:`keep_freed_memory` raises both thresholds for the command's pr
 memory a pass frees is kept and reused by the next chunk, and the process's resident size
 stays at its peak until it exits (a command is one process, so nothing is held longer).
 
-Only the command line does this (:func:`studies.cli.main`), never the library: a program
-that imports :mod:`aero` keeps its own allocator settings. Elsewhere than glibc (macOS,
-musl, Windows) nothing is changed.
+Only the command's own process does this (:func:`studies.cli.main` called without
+arguments, as the ``windshear`` command and ``python -m studies`` call it), never the
+library or a program that calls ``main([...])`` with its arguments (the tests do): those
+keep their own allocator settings. The report's study children, forked from the command's
+process, inherit it. The cost in resident memory (largest process, two runs each): the
+2000-panel ``coefficients`` 98.1-99.9 MB without it, 102.6-102.7 MB with it; ``report
+--fast`` 271.7-271.9 MB without, 271.5-292.7 MB with. Elsewhere than glibc
+(macOS, musl, Windows) nothing is changed.
 """
 
 from __future__ import annotations
@@ -36,7 +41,8 @@ def keep_freed_memory() -> bool:
     Returns
     -------
     bool
-        True if both were set; False elsewhere than Linux with glibc (nothing changed).
+        True if both were set; False elsewhere than Linux with glibc, or where glibc
+        refuses the mmap threshold (nothing changed).
     """
     if not sys.platform.startswith("linux"):
         return False
@@ -48,6 +54,7 @@ def keep_freed_memory() -> bool:
     mallopt = ctypes.CDLL(None).mallopt
     mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
     mallopt.restype = ctypes.c_int
-    return bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES)) and bool(
-        mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES)
-    )
+    # the mmap threshold first: refused (a 32-bit glibc's lower maximum), nothing is changed
+    if not mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES):
+        return False
+    return bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES))

@@ -13,8 +13,6 @@ import sys
 
 import pytest
 
-from studies.cli.allocator import keep_freed_memory
-
 glibc = pytest.mark.skipif(
     not sys.platform.startswith("linux") or platform.libc_ver()[0] != "glibc",
     reason="mallopt's thresholds are glibc's",
@@ -54,5 +52,24 @@ def test_freed_chunks_are_reused_not_faulted_in_again():
 
 @glibc
 def test_both_thresholds_are_accepted():
-    # mallopt returns 0 for a value it refuses (an mmap threshold above 32 MB, say)
-    assert keep_freed_memory() is True
+    # mallopt returns 0 for a value it refuses (an mmap threshold above 32 MB, say); in a
+    # child process, so that this test process keeps its allocator as it is
+    code = "from studies.cli.allocator import keep_freed_memory as k; print(k())"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True"]
+
+
+def test_only_the_command_s_own_process_keeps_its_freed_memory(monkeypatch, capsys):
+    """``main()`` (the ``windshear`` command, ``python -m studies``) sets it; ``main([...])``
+    (a program or a test calling the command line) leaves the caller's allocator alone."""
+    import studies.cli.allocator as allocator
+    from studies.cli import main
+
+    calls = []
+    monkeypatch.setattr(allocator, "keep_freed_memory", lambda: calls.append(1) or True)
+    args = ["coefficients", "--n-chord", "2", "--n-span", "4"]
+    assert main(args) == 0
+    assert calls == []
+    monkeypatch.setattr(sys, "argv", ["windshear", *args])
+    assert main() == 0
+    assert calls == [1]
