@@ -24,9 +24,10 @@ module; never beside the installed sources or in the working directory. An entry
 the SHA-256 of its module's source and of every module of :data:`KERNEL_MODULES`, numba's
 version, the Python version and the CPU, so a new install of the same release (another
 virtual environment) reuses it, and an edit of any kernel compiles every kernel again: a
-kernel carries the kernels of other modules it calls compiled into it (the path-stability
-loops carry the rigid-body derivative), and numba, which keys an entry on its own module's
-file alone, would load such a caller stale after its callee changed. The folder may be
+kernel carries the kernels it calls compiled into it, from other modules too (the
+path-stability loops carried the simulation's rigid-body derivative until issue 25 put
+their batch beside it), and numba, which keys an entry on its own module's file alone,
+would load such a caller stale after its callee changed. The folder may be
 deleted at any time: the kernels are compiled again on their next use (about 3 s of CPU for
 the lattice kernel, 5 s for the simulation's). Where no cache folder can be made, the
 kernels are compiled in every process that uses them (slower, the same numbers).

@@ -295,9 +295,9 @@ def _strip_chunks(lattice: Lattice, at: str, rows, symmetric: bool, max_bytes: i
 
 
 def mirror_closed(lattice: Lattice, rows: np.ndarray) -> bool:
-    """True if the lattice has a mirror plane with no panel on it and the distinct panels
-    ``rows`` hold the mirror image of each of theirs (the flap panels of duplicated
-    surfaces, say)."""
+    """True if the lattice has a mirror plane and the distinct panels ``rows``, none of
+    them its own mirror image, hold the mirror image of each of theirs (the flap panels of
+    duplicated surfaces, say)."""
     if lattice.mirror_plane is None:
         return False
     mi = lattice.mirror_index

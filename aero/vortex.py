@@ -48,7 +48,7 @@ no single (rows, N) temporary exceeds ``CHUNK_BYTES`` (1 MB: the working memory 
 kernel is a few tens of MB at any lattice size). The strip-structured kernel's chunks are
 whole strips of targets; at 256 kB a 2000-panel lattice's chunk was one strip, and two
 threads were no faster than one (each chunk's numpy calls too short to keep both busy):
-1 MB made both kernel passes 1.5-1.9x faster on two threads and 1.1-1.3x on one, at 2000
+1 MB made the kernel passes 1.3-1.7x faster on two threads and 1.1-1.2x on one, at 2000
 and 4000 panels, and 4 MB was slower again (out of cache; issue 25, docs/performance.md).
 
 References

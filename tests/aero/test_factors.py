@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import aero.influence
+from aero.aircraft import load_aircraft
 from aero.factors import factor_lattice
 from aero.influence import influence_matrix, mirror_influence
 from aero.lattice import build_lattice
@@ -85,10 +86,17 @@ def test_the_halves_are_the_blocks_of_the_whole_matrix(lattice):
     np.testing.assert_array_equal(A_a, B - C)
 
 
-def test_the_numpy_kernel_writes_the_halves_without_the_rows_of_a(lattice, monkeypatch):
+@pytest.mark.parametrize("blocks", [1, 2])
+def test_the_numpy_kernel_writes_the_halves_without_the_rows_of_a(lattice, monkeypatch, blocks):
     """The numpy kernel adds and subtracts each chunk's primary and mirror columns as it
     goes (no (n/2, n) array of the rows A[P, :], half the memory traffic): the same bits as
-    gathering B and C from those rows afterwards, the way the compiled kernel does."""
+    gathering B and C from those rows afterwards, the way the compiled kernel does. With
+    one source block (the wing-tail: one chord count) and two (the twin-jet's default
+    mesh: wing and stabilizer with different chord counts, so each block's columns land at
+    its own offset of the halves)."""
+    if blocks == 2:
+        lattice = build_lattice(load_aircraft("twin-jet"))
+    assert len(lattice.strip_layout.blocks) == blocks
     normals = lattice.deflected_normals(np.zeros(lattice.n_controls))
 
     def no_rows(*args):

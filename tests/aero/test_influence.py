@@ -271,9 +271,11 @@ def test_memory_is_one_influence_matrix_plus_chunks(make_wing_tail):
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    # A (8 n^2) once; besides it O(n) arrays (~200 n floats: unit solutions, velocities,
-    # force tensors, 3 MB here) and one thread's chunk temporaries (~25 of at most
-    # CHUNK_BYTES, 6 MB): 1.3 matrices at most; a second n x n array would make it 2.2
+    # At most one n x n of matrices (the whole A, or the mirror split's halves, 8 n^2 / 2,
+    # and with the compiled kernel the rows A[P, :] they are gathered from); besides it
+    # O(n) arrays (~200 n floats: unit solutions, velocities, force tensors, 3 MB here)
+    # and one thread's chunk temporaries (a few dozen of at most CHUNK_BYTES): measured
+    # 0.87 of a matrix; a second n x n array would make it 2.2
     assert peak < 1.5 * 8 * n * n, peak / (8 * n * n)
 
 
