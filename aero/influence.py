@@ -469,7 +469,7 @@ def mirror_influence(
         return None
     primary, _ = _primary(lattice, True)
     args = (lattice, normals, primary, beta_pg(mach), max_bytes, workers, progress, compiled)
-    halves = _numpy_halves(*args)
+    halves = _chunk_halves(*args)
     if halves is not None:
         return primary, *halves
     rows = _primary_rows(*args)
@@ -501,31 +501,27 @@ def _half_columns(lattice: Lattice, primary: np.ndarray):
     return out
 
 
-def _numpy_halves(lattice, normals, primary, bpg, max_bytes, workers, progress, compiled):
+def _chunk_halves(lattice, normals, primary, bpg, max_bytes, workers, progress, compiled):
     """(A_s, A_a) of :func:`mirror_influence` written chunk by chunk (B + C and B - C of
-    each chunk's rows, no (h, n) array of the rows A[P, :]), by the numpy kernel; None
-    where that does not apply (the general or the compiled kernel, targets that are not
-    whole strips, a block holding another block's mirror columns). The same numbers bit
-    for bit as the rows gathered afterwards."""
-    if lattice.strip_layout is None or use_compiled(lattice, compiled) is not None:
+    each chunk's rows, no (h, n) array of the rows A[P, :]), by the numpy or the compiled
+    kernel (:func:`use_compiled`); None where that does not apply (the general kernel,
+    targets that are not whole strips, a block holding another block's mirror columns).
+    The same numbers bit for bit as the rows gathered afterwards."""
+    if lattice.strip_layout is None:
         return None
     cols = _half_columns(lattice, primary)
     if cols is None or not _whole_strips(lattice, primary):
         return None
+    fast = use_compiled(lattice, compiled)
     n, h = lattice.n_panels, primary.size
     pos = np.full(n, -1)
     pos[primary] = np.arange(h)
     A_s, A_a = np.empty((h, h)), np.empty((h, h))
-    nrm = normals[primary]
-    sources = _sources(lattice)
+    wash = _block_wash(lattice, normals[primary], bpg, fast)
 
     def chunk(rows, tx, ty, tz):
         r = _as_slice(rows)
-        shape = tx.shape + (3,)
-        for (_, _, *src), (q, local, mirror) in zip(sources, cols, strict=True):
-            nw = StripTerms(tx, ty, tz, *src, core=lattice.core, beta_pg=bpg).normal_wash(
-                nrm[rows].reshape(shape)
-            )
+        for nw, (q, local, mirror) in zip(wash(rows, tx, ty, tz), cols, strict=True):
             b, c = nw[:, local], nw[:, mirror]
             A_s[r, q] = b + c
             b -= c
@@ -534,8 +530,32 @@ def _numpy_halves(lattice, normals, primary, bpg, max_bytes, workers, progress, 
     at = "control_points"
     chunks = _strip_chunks(lattice, at, None, True, max_bytes)
     _run(chunk, ((pos[r], tx, ty, tz) for r, _, tx, ty, tz in chunks), workers, progress, n)
-    _count_numpy(h, n)
+    if fast is None:
+        _count_numpy(h, n)
     return A_s, A_a
+
+
+def _block_wash(lattice: Lattice, nrm, bpg: float, fast):
+    """``wash(rows, tx, ty, tz)``: per source block, the normal wash (T * m, width) at a
+    chunk's targets with unit normals ``nrm[rows]``, by the compiled kernel ``fast`` into a
+    block of its own, or by the numpy one if None (the same numbers bit for bit)."""
+    sources = _sources(lattice)
+    no_rows = np.empty((0, 0))
+
+    def wash(rows, tx, ty, tz):
+        normals = nrm[rows].reshape(tx.shape + (3,))
+        for p0, p1, *src in sources:
+            if fast is None:
+                yield StripTerms(tx, ty, tz, *src, core=lattice.core, beta_pg=bpg).normal_wash(
+                    normals
+                )
+                continue
+            out = np.empty((rows.size, p1 - p0))
+            fast.normal_wash(tx, ty, tz, *src, lattice.core, bpg, normals, normals, out,
+                             no_rows, 0, 0)  # fmt: skip
+            yield out
+
+    return wash
 
 
 def _primary_rows(lattice, normals, primary, bpg, max_bytes, workers, progress, compiled):

@@ -86,14 +86,17 @@ def test_the_halves_are_the_blocks_of_the_whole_matrix(lattice):
     np.testing.assert_array_equal(A_a, B - C)
 
 
+@pytest.mark.parametrize("compiled", [False, True])
 @pytest.mark.parametrize("blocks", [1, 2])
-def test_the_numpy_kernel_writes_the_halves_without_the_rows_of_a(lattice, monkeypatch, blocks):
-    """The numpy kernel adds and subtracts each chunk's primary and mirror columns as it
-    goes (no (n/2, n) array of the rows A[P, :], half the memory traffic): the same bits as
-    gathering B and C from those rows afterwards, the way the compiled kernel does. With
-    one source block (the wing-tail: one chord count) and two (the twin-jet's default
-    mesh: wing and stabilizer with different chord counts, so each block's columns land at
-    its own offset of the halves)."""
+def test_the_halves_are_written_without_the_rows_of_a(lattice, monkeypatch, blocks, compiled):
+    """Each chunk's primary and mirror columns are added and subtracted as they come (no
+    (n/2, n) array of the rows A[P, :]: half the memory and its traffic), by the numpy and
+    by the compiled kernel: the same bits as gathering B and C from those rows afterwards
+    (what both kernels did before). With one source block (the wing-tail: one chord count)
+    and two (the twin-jet's default mesh: wing and stabilizer with different chord counts,
+    so each block's columns land at its own offset of the halves)."""
+    if compiled:
+        pytest.importorskip("numba")
     if blocks == 2:
         lattice = build_lattice(load_aircraft("twin-jet"))
     assert len(lattice.strip_layout.blocks) == blocks
@@ -104,11 +107,14 @@ def test_the_numpy_kernel_writes_the_halves_without_the_rows_of_a(lattice, monke
 
     with monkeypatch.context() as m:
         m.setattr(aero.influence, "_primary_rows", no_rows)
-        chunked = mirror_influence(lattice, normals, compiled=False, max_bytes=4000)
-    monkeypatch.setattr(aero.influence, "_numpy_halves", lambda *args: None)
-    gathered = mirror_influence(lattice, normals, compiled=False)
+        chunked = mirror_influence(lattice, normals, compiled=compiled, max_bytes=4000)
+    monkeypatch.setattr(aero.influence, "_chunk_halves", lambda *args: None)
+    gathered = mirror_influence(lattice, normals, compiled=compiled)
     for a, b in zip(chunked, gathered, strict=True):
         np.testing.assert_array_equal(a, b)
+    if compiled:  # and the compiled kernel's halves are the numpy kernel's
+        for a, b in zip(chunked, mirror_influence(lattice, normals, compiled=False), strict=True):
+            np.testing.assert_array_equal(a, b)
 
 
 @pytest.mark.parametrize("compiled", [False, True])

@@ -272,7 +272,7 @@ def test_memory_is_one_influence_matrix_plus_chunks(make_wing_tail):
     finally:
         tracemalloc.stop()
     # At most one n x n of matrices (the whole A, or the mirror split's halves, 8 n^2 / 2,
-    # and with the compiled kernel the rows A[P, :] they are gathered from); besides it
+    # written chunk by chunk by either kernel); besides it
     # O(n) arrays (~200 n floats: unit solutions, velocities, force tensors, 3 MB here)
     # and one thread's chunk temporaries (a few dozen of at most CHUNK_BYTES): measured
     # 0.87 of a matrix; a second n x n array would make it 2.2
