@@ -483,21 +483,16 @@ def mirror_influence(
 def _half_columns(lattice: Lattice, primary: np.ndarray):
     """Per source block of the strip layout: (slice of the positions in ``primary`` of its
     primary columns, their block-local columns, the block-local columns of their mirror
-    images), or None if a block holds the mirror image of a primary column of another."""
-    n = lattice.n_panels
-    pos = np.full(n, -1)
-    pos[primary] = np.arange(primary.size)
+    images), or None if a block holds the mirror image of a primary column of another.
+    ``primary`` is sorted, so a block's primary columns are one run of it."""
     out = []
     for p0, p1, *_ in _sources(lattice):
-        local = np.nonzero(pos[p0:p1] >= 0)[0]
-        mirror = lattice.mirror_index[p0 + local] - p0
+        q0, q1 = (int(i) for i in np.searchsorted(primary, (p0, p1)))
+        cols = primary[q0:q1]
+        mirror = lattice.mirror_index[cols] - p0
         if np.any((mirror < 0) | (mirror >= p1 - p0)):
             return None
-        q = pos[p0 + local]
-        if q.size and not np.array_equal(q, np.arange(q[0], q[0] + q.size)):
-            return None  # (primary is sorted, so a block's positions are consecutive)
-        q0 = int(q[0]) if q.size else 0
-        out.append((slice(q0, q0 + q.size), local, mirror))
+        out.append((slice(q0, q1), cols - p0, mirror))
     return out
 
 

@@ -27,10 +27,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from aero.compiled import prepare
 from aero.errors import StudyError
 from lateral.rigid_body import RigidBody, WindSample
-from studies.simulation.kernel import pack_body, plant_derivatives, writable_c
+from studies.simulation.kernel import batch_derivatives, pack_body
 
 #: Relative step of the central differences of the motion states [-] (module docstring).
 FD_STEP = 1e-5
@@ -46,13 +45,12 @@ def _central_differences(X, U, center, displaced, steps, positions: bool, packed
     (W, G, R); the position columns from the displaced wind samples ``displaced`` (w_d
     (n, 3, 2, 3), g_d (n, 3, 2, 3, 3), r_d (n, 3, 2, 3); axis 1: the coordinate, axis 2:
     +h, -h), or zero without ``positions`` (no field: nothing depends on the position).
-    Each column is two calls of :func:`plant_derivatives` on all samples at once."""
+    Each column is two calls of the compiled batch (:func:`batch_derivatives`) on all
+    samples at once."""
 
     def f(states, wind):
-        parts = (states, U, *wind)
-        return plant_derivatives(*(writable_c(a) for a in parts), *packed)
+        return batch_derivatives(states, U, *wind, packed)
 
-    prepare(plant_derivatives)  # (from the cache, or compiled, once per process)
     A = np.zeros((X.shape[0], 12, 12))
     if positions:
         for j in range(3):

@@ -27,11 +27,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aero.compiled import prepare
 from aero.errors import StudyError, WindshearError
 from studies.simulation.approach import ALPHA_RANGE, BETA_LIMIT
 from studies.simulation.integrate import AIRSPEED_RANGE
-from studies.simulation.kernel import pack_body, plant_derivatives, writable_c
+from studies.simulation.kernel import batch_derivatives, pack_body
 
 #: The lateral states perturbed, as indices of the rigid-body state (v, p, r, phi, psi).
 PERTURBED = (4, 6, 8, 9, 11)
@@ -109,7 +108,6 @@ class _Flights:
     def __init__(self, approach, body, inputs, starts, dt):
         self.wind, self.t_off = approach.wind, approach.time_offset
         self.packed = pack_body(body)
-        prepare(plant_derivatives)  # (from the cache, or compiled, once per process)
         self.inputs = np.ascontiguousarray(inputs, dtype=float)
         self.dt = dt
         self.k0 = np.repeat(np.asarray(starts, dtype=int), 1 + len(PERTURBED))
@@ -131,9 +129,7 @@ class _Flights:
             rate = np.zeros_like(vel)
         else:
             rate = self.wind.time_derivative(X[live, :3], t[live])
-        out[live] = plant_derivatives(
-            *(writable_c(a) for a in (X[live], U[live], vel, grad, rate)), *self.packed
-        )
+        out[live] = batch_derivatives(X[live], U[live], vel, grad, rate, self.packed)
         return out
 
 

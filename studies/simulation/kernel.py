@@ -37,7 +37,7 @@ import math
 
 import numpy as np
 
-from aero.compiled import HAVE_NUMBA, compile_kernel
+from aero.compiled import HAVE_NUMBA, compile_kernel, prepare
 
 
 @compile_kernel()
@@ -420,16 +420,21 @@ def plant_derivatives(X, U, vel, grad, rate, aero, shear_c, shear_d, controls, b
     for i in range(X.shape[0]):
         d = plant_derivative(X[i], U[i], vel[i], grad[i], rate[i], aero, shear_c, shear_d,
                              controls, body)  # fmt: skip
-        for j in range(12):  # (a scalar loop: an array assignment cost 1 s more to compile)
+        for j in range(12):  # (a scalar loop: an array assignment cost 2.3 s more to compile)
             out[i, j] = d[j]
     return out
 
 
-def writable_c(a) -> np.ndarray:
-    """``a`` as a writable C-contiguous float64 array (a copy only where it is not one):
-    what :func:`plant_derivatives`' declared signature takes for its states, inputs and
-    winds (a read-only array there, such as a frozen result's, is a numba TypeError)."""
-    return np.require(a, dtype=np.float64, requirements=("C", "W"))
+def batch_derivatives(X, U, vel, grad, rate, packed) -> np.ndarray:
+    """(m, 12) :func:`plant_derivatives` of any float arrays of those shapes and the five of
+    :func:`pack_body` (``packed``): the kernel prepared (from the cache, or compiled, once
+    per process), each array passed as a writable C-contiguous float64 one (a copy only
+    where it is not one: a read-only array in the declared signature, such as a frozen
+    result's, would be a numba TypeError)."""
+    prepare(plant_derivatives)
+    arrays = (X, U, vel, grad, rate)
+    parts = (np.require(a, dtype=np.float64, requirements=("C", "W")) for a in arrays)
+    return plant_derivatives(*parts, *packed)
 
 
 #: The kernels of this module with signatures, for :func:`aero.compiled.prepare`.
